@@ -1,0 +1,33 @@
+# The two commands of the README:
+#   make run   - set up everything that is missing, then the main job (today: render the default
+#                scene; later: both renderers, validation and the HTML report)
+#   make test  - set up everything that is missing, then the test suite
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.vpt-built
+CPP_SOURCES := $(shell find vulkan_pt/cpp -name '*.cpp' -o -name '*.h') CMakeLists.txt pyproject.toml
+
+.PHONY: run test setup build lint bench clean
+
+setup:
+	bash scripts/bootstrap.sh
+
+# Rebuild the C++ extension when its sources change (editable install, persistent build dir).
+$(STAMP): $(CPP_SOURCES) | setup
+	$(PY) -m pip install -q --no-build-isolation -e ".[dev]"
+	touch $(STAMP)
+
+build: setup $(STAMP)
+
+run: build
+	$(VENV)/bin/vpt render scenes/default.json -o out/default.exr --stats-json out/default.json
+
+test: build
+	$(VENV)/bin/ruff check .
+	$(PY) -m pytest -q -ra
+
+bench: build
+	$(VENV)/bin/vpt bench --json out/bench.json
+
+clean:
+	rm -rf build out $(STAMP)

@@ -1,0 +1,1 @@
+"""Reproducible scene corpus: a glTF writer, procedural meshes and env maps, and the generator."""

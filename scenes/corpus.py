@@ -1,0 +1,325 @@
+"""The scene corpus: one function per scene, each returning a SceneSpec (glTF + env + manifest).
+
+Sizes stay at 64-128 pixels a side (the ``default`` scene is 256) so a CPU Mitsuba comparison
+fits a CI budget. See scenes/README.md for what each scene isolates.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from scenes import procedural as pg
+from scenes import textures as tx
+from scenes.gltf_builder import CLAMP_TO_EDGE, GltfBuilder, MaterialSpec
+from scenes.transforms import axis_angle, facing, look_at, trs_matrix
+
+
+@dataclass
+class SceneSpec:
+    name: str
+    gltf: GltfBuilder
+    env: np.ndarray | None  # (H, W, 3) float32, Mitsuba envmap orientation
+    width: int
+    height: int
+    spp: int
+    max_bounces: int
+    directional_lights: bool | None  # None: the renderer's default rule
+    tests: list[str]
+    description: str
+    env_scale: float = 1.0
+    env_rotation_deg: float = 0.0
+
+
+# -- helpers ---------------------------------------------------------------------------------------
+
+
+def _camera(b: GltfBuilder, w: int, h: int, eye: Sequence[float], target: Sequence[float],
+            yfov_deg: float, parent: int | None = None) -> int:
+    cam = b.add_camera(math.radians(yfov_deg), w / h)
+    t, r = look_at(eye, target)
+    return b.add_node("camera", camera=cam, translation=t, rotation=r, parent=parent)
+
+
+def _sun(b: GltfBuilder, direction: Sequence[float], color: Sequence[float],
+         intensity: float) -> int:
+    """Directional light whose node -Z is the propagation ``direction``."""
+    light = b.add_directional_light("sun", color, intensity)
+    return b.add_node("sun", light=light, rotation=facing(direction))
+
+
+def _object(b: GltfBuilder, name: str, mesh: pg.MeshData, material: int,
+            **node: object) -> int:
+    m = b.add_mesh(name, material=material, **mesh.arrays())
+    return b.add_node(name, mesh=m, **node)  # type: ignore[arg-type]
+
+
+def _sphere_at(b: GltfBuilder, name: str, material: int, center: Sequence[float],
+               radius: float, parent: int | None = None) -> int:
+    """A unit sphere scaled by its node, so every sphere shares one set of vertex accessors."""
+    return _object(b, name, pg.uv_sphere(1.0), material, translation=center,
+                   scale=(radius, radius, radius), parent=parent)
+
+
+# -- scenes ----------------------------------------------------------------------------------------
+
+
+def furnace() -> SceneSpec:
+    w, h = 128, 96
+    b = GltfBuilder()
+    group = b.add_node("spheres", translation=(0.0, 0.0, -1.0), scale=(0.5, 0.5, 0.5))
+    unit = pg.uv_sphere(1.0)
+    for row, metallic in enumerate((0.0, 1.0)):
+        for col, rough in enumerate((0.1, 0.5, 1.0)):
+            name = f"sphere_m{int(metallic)}_r{rough:.1f}"
+            mat = b.add_material(MaterialSpec(name, metallic=metallic, roughness=rough))
+            _object(b, name, unit, mat, translation=(2.4 * (col - 1), 1.2 - 2.4 * row, 0.0),
+                    parent=group)
+    _camera(b, w, h, (0, 0, 3), (0, 0, -1), 40.0)
+    return SceneSpec(
+        "furnace", b, pg.env_uniform(32, 16, (1.0, 1.0, 1.0)), w, h, spp=64, max_bounces=8,
+        directional_lights=None, tests=["smoke", "furnace", "image_compare"],
+        description="White spheres (metallic 0 top row, 1 bottom row; roughness 0.1, 0.5, 1.0) "
+                    "in a uniform white environment, nothing else: energy conservation of the "
+                    "BRDF and its sampling. Spheres are children of a scaled group node.")
+
+
+def cornell() -> SceneSpec:
+    w, h = 128, 128
+    b = GltfBuilder()
+    white = b.add_material(MaterialSpec("white", base_color=(0.73, 0.73, 0.73, 1.0)))
+    red = b.add_material(MaterialSpec("red", base_color=(0.63, 0.065, 0.05, 1.0)))
+    green = b.add_material(MaterialSpec("green", base_color=(0.14, 0.45, 0.091, 1.0)))
+    room = b.add_node("room", translation=(0.0, 1.0, 0.0))  # walls are built around the origin
+    size = (2.0, 2.0, 2.0)
+    for name, axis, side, mat in (("floor", 1, -1, white), ("ceiling", 1, 1, white),
+                                  ("back", 2, -1, white), ("left", 0, -1, red),
+                                  ("right", 0, 1, green)):  # no +Z wall: the front is open
+        _object(b, name, pg.box_face(size, axis, side, inward=True), mat, parent=room)
+    glossy = b.add_material(MaterialSpec("glossy_blue", base_color=(0.2, 0.3, 0.8, 1.0),
+                                         roughness=0.15))
+    gold = b.add_material(MaterialSpec("gold", base_color=(1.0, 0.77, 0.34, 1.0), metallic=1.0,
+                                       roughness=0.25))
+    _sphere_at(b, "glossy_sphere", glossy, (-0.45, 0.4, -0.3), 0.4)
+    _sphere_at(b, "metal_sphere", gold, (0.45, 0.35, 0.3), 0.35)
+    _sun(b, (0.3, -0.7, -1.0), (1.0, 0.95, 0.88), 4.0)
+    _camera(b, w, h, (0, 1, 3.8), (0, 1, 0), 38.0)
+    return SceneSpec(
+        "cornell", b, None, w, h, spp=128, max_bounces=4, directional_lights=True,
+        tests=["smoke", "image_compare", "directional"],
+        description="Open-front Cornell box (red left, green right, single-sided walls facing "
+                    "in) with a glossy dielectric and a gold sphere, lit only by a directional "
+                    "light entering through the open front from above; no environment.")
+
+
+def env_glossy() -> SceneSpec:
+    w, h = 128, 64
+    b = GltfBuilder()
+    unit = pg.uv_sphere(1.0)
+    for i, rough in enumerate((0.05, 0.15, 0.3, 0.5, 0.8)):
+        name = f"ggx_r{rough:.2f}"
+        mat = b.add_material(MaterialSpec(name, base_color=(0.95, 0.93, 0.88, 1.0),
+                                          metallic=1.0, roughness=rough))
+        m = trs_matrix(translation=(0.95 * (i - 2), 0.0, 0.0), scale=(0.42, 0.42, 0.42))
+        _object(b, name, unit, mat, matrix=m)
+    _camera(b, w, h, (0, 0.25, 4.8), (0, 0, 0), 28.0)
+    return SceneSpec(
+        "env_glossy", b, pg.env_sky(256, 128, sun_uv=(0.6, 0.3)), w, h, spp=128,
+        max_bounces=3, directional_lights=None, tests=["image_compare", "env_nee"],
+        description="A row of metal GGX spheres, roughness 0.05 (near mirror) to 0.8, under a "
+                    "sky gradient with a small sun behind the camera on the left (dynamic range "
+                    "> 1e4): env importance sampling, MIS and the GGX lobe. Nodes use matrices.")
+
+
+def alpha() -> SceneSpec:
+    w, h = 128, 128
+    b = GltfBuilder()
+    floor = b.add_material(MaterialSpec("floor", base_color=(0.6, 0.6, 0.6, 1.0), roughness=0.9))
+    _object(b, "floor", pg.plane(8.0, 8.0), floor)
+    holes = b.add_texture("mask", tx.circle_holes(64, 4, 0.3, (0.9, 0.45, 0.1), (0.1, 0.5, 0.45)))
+    mask = b.add_material(MaterialSpec("mask_card", base_color_texture=holes, roughness=0.8,
+                                       alpha_mode="MASK", alpha_cutoff=0.5, double_sided=True))
+    ramp = b.add_texture("blend", tx.alpha_gradient(64, (0.2, 0.5, 0.9), 0.15, 0.95, 0.18))
+    blend = b.add_material(MaterialSpec("blend_card", base_color=(1.0, 1.0, 1.0, 0.9),
+                                        base_color_texture=ramp, roughness=0.8,
+                                        alpha_mode="BLEND", double_sided=True))
+    _object(b, "mask_card", pg.card(1.0, 1.0), mask, translation=(-0.7, 0.0, 0.0),
+            rotation=axis_angle((0, 1, 0), 10.0))
+    _object(b, "blend_card", pg.card(1.0, 1.0), blend, translation=(0.7, 0.0, 0.0),
+            rotation=axis_angle((0, 1, 0), -10.0))
+    _sun(b, (0.6, -0.8, -0.5), (1.0, 0.96, 0.9), 3.0)
+    _camera(b, w, h, (0, 2.2, 3.2), (0, 0.3, -0.5), 42.0)
+    return SceneSpec(
+        "alpha", b, pg.env_uniform(32, 16, (0.08, 0.09, 0.12)), w, h, spp=128, max_bounces=3,
+        directional_lights=True, tests=["image_compare", "alpha", "directional"],
+        description="Two double-sided cards on a floor: MASK (checker with round holes, cutoff "
+                    "0.5) and BLEND (alpha ramp 0.15-0.95 times factor 0.9, with a hole); a "
+                    "directional light from the upper left casts their shadows behind them "
+                    "onto the floor; dim uniform env.")
+
+
+def normal_map() -> SceneSpec:
+    w, h = 128, 96
+    b = GltfBuilder()
+    bumps = b.add_texture("normal", tx.dome_normal_map(64, 0.42, 1.0))
+    floor = b.add_material(MaterialSpec("bumpy_floor", base_color=(0.7, 0.7, 0.7, 1.0),
+                                        roughness=0.3, normal_texture=bumps, normal_scale=1.0))
+    ball = b.add_material(MaterialSpec("bumpy_metal", base_color=(0.9, 0.9, 0.9, 1.0),
+                                       metallic=1.0, roughness=0.25, normal_texture=bumps,
+                                       normal_scale=0.6))
+    _object(b, "floor", pg.plane(20.0, 20.0, uv_scale=40.0), floor)
+    _object(b, "sphere", pg.uv_sphere(0.6, uv_scale=(8.0, 4.0)), ball,
+            translation=(0.7, 0.6, -1.2))
+    _camera(b, w, h, (0, 0.35, 3.2), (0, 0.3, -1.5), 40.0)
+    return SceneSpec(
+        "normal_map", b, pg.env_sky(128, 64, sun_uv=(0.12, 0.4), sun_radius_deg=4.0), w, h,
+        spp=128, max_bounces=3, directional_lights=None,
+        tests=["image_compare", "normal_map", "env_nee"],
+        description="A dome-bump normal-mapped floor seen at grazing angles and a normal-mapped "
+                    "metal sphere (normal scale 0.6) under a sky with a low sun ahead-right: "
+                    "tangent frames, normal-map decoding and the shading-normal consistency "
+                    "rules near the horizon.")
+
+
+def emissive() -> SceneSpec:
+    w, h = 96, 96
+    b = GltfBuilder()
+    wall = b.add_material(MaterialSpec("walls", base_color=(0.7, 0.7, 0.7, 1.0)))
+    floor_m = b.add_material(MaterialSpec("floor", base_color=(0.5, 0.45, 0.4, 1.0),
+                                          roughness=0.7))
+    size = (4.0, 3.0, 4.0)
+    room = b.add_node("room", translation=(0.0, 1.5, 0.0))
+    walls = pg.merge([pg.box_face(size, a, s, inward=True)
+                      for a, s in ((1, 1), (0, 1), (0, -1), (2, 1), (2, -1))])
+    _object(b, "walls", walls, wall, parent=room)
+    _object(b, "floor", pg.box_face(size, 1, -1, inward=True), floor_m, parent=room)
+    panel = b.add_material(MaterialSpec("ceiling_panel", base_color=(0.0, 0.0, 0.0, 1.0),
+                                        emissive=(1.0, 0.92, 0.8), emissive_strength=6.0))
+    _object(b, "ceiling_panel", pg.quad_from_frame((0, 2.98, 0), (0.6, 0, 0), (0, 0, 0.6)), panel)
+    sign_tex = b.add_texture("sign", tx.stripes(32, 4, (1.0, 0.55, 0.2), (0.3, 0.6, 1.0)))
+    sign = b.add_material(MaterialSpec("wall_sign", base_color=(0.0, 0.0, 0.0, 1.0),
+                                       emissive=(1.0, 1.0, 1.0), emissive_strength=3.0,
+                                       emissive_texture=sign_tex))
+    _object(b, "wall_sign", pg.quad_from_frame((0, 1.6, -1.98), (0.7, 0, 0), (0, 0.35, 0)), sign)
+    white = b.add_material(MaterialSpec("glossy_white", base_color=(0.8, 0.8, 0.8, 1.0),
+                                        roughness=0.3))
+    copper = b.add_material(MaterialSpec("copper", base_color=(0.95, 0.64, 0.54, 1.0),
+                                         metallic=1.0, roughness=0.4))
+    _sphere_at(b, "sphere", white, (-0.8, 0.5, -0.4), 0.5)
+    _object(b, "block", pg.box((0.8, 0.8, 0.8)), copper, translation=(0.8, 0.4, 0.2),
+            rotation=axis_angle((0, 1, 0), 25.0))
+    rig = b.add_node("camera_rig", translation=(0.0, 1.4, 1.9))
+    cam = b.add_camera(math.radians(70.0), w / h)
+    b.add_node("camera", camera=cam, rotation=axis_angle((1, 0, 0), -8.0), parent=rig)
+    return SceneSpec(
+        "emissive", b, None, w, h, spp=256, max_bounces=4, directional_lights=None,
+        tests=["image_compare", "emissive"],
+        description="A closed room (camera inside) lit only by a single-sided emissive ceiling "
+                    "panel (factor x KHR_materials_emissive_strength 6) and a striped emissive-"
+                    "texture sign on the back wall; no env, no lights. The camera is a child "
+                    "of a translated rig node.")
+
+
+def _rosetta_env(name: str, env: np.ndarray, what: str) -> SceneSpec:
+    w, h = 128, 64
+    b = GltfBuilder()
+    # A small quad behind the camera, facing away: the scene has a mesh (some ray-tracing
+    # backends refuse an empty acceleration structure) but no primary ray can hit it.
+    backstop = b.add_material(MaterialSpec("backstop"))
+    _object(b, "backstop", pg.quad(0.5, 0.5), backstop, translation=(0.0, 0.0, 4.0))
+    cam = b.add_camera(math.radians(90.0), w / h)
+    b.add_node("camera", camera=cam)  # identity: at the origin looking along -Z, +Y up
+    return SceneSpec(
+        name, b, env, w, h, spp=16, max_bounces=1, directional_lights=None,
+        tests=["rosetta", "image_compare", "smoke"],
+        description=f"{what} The camera sits at the origin looking along -Z (yfov 90 deg, "
+                    "aspect 2, so about +-63 deg horizontally); nothing is in view, so the "
+                    "image is the env lookup itself: the left half sees u in (0.82, 1), the "
+                    "right half u in (0, 0.18), the top row v near 0.25 at the centre.")
+
+
+def rosetta_env_onehot() -> SceneSpec:
+    x, y = 7, 12  # u = 7.5/64 (42 deg from -Z towards +X), v = 12/31 (20 deg above horizon)
+    d = pg.uv_to_direction((x + 0.5) / 64, y / 31)
+    px = (0.5 + 0.5 * d[0] / -d[2] / 2.0) * 128  # yfov 90: tan(45) = 1, aspect 2
+    py = (0.5 - 0.5 * d[1] / -d[2]) * 64
+    return _rosetta_env(
+        "rosetta_env_onehot", pg.env_onehot(64, 32, x, y, (1.0, 0.5, 0.25)),
+        f"A 64x32 black env map with one texel ({x}, {y}) set to RGB (1, 0.5, 0.25): its "
+        f"lookup direction ({d[0]:.3f}, {d[1]:.3f}, {d[2]:.3f}) lands near pixel "
+        f"({px:.0f}, {py:.0f}), upper right (+X right, +Y up), R > G > B.")
+
+
+def rosetta_env_ramp() -> SceneSpec:
+    return _rosetta_env(
+        "rosetta_env_ramp", pg.env_ramp(64, 32),
+        "A 64x32 env map with R = u and G = v (B = 0): R jumps from ~1 to ~0 at the image "
+        "centre column (u = 0, the periodic seam, faces -Z) and G grows downwards.")
+
+
+def rosetta_card() -> SceneSpec:
+    w, h = 128, 96
+    b = GltfBuilder()
+    f_tex = b.add_texture("quadrant_f", tx.quadrant_f(64), CLAMP_TO_EDGE, CLAMP_TO_EDGE)
+    paper = b.add_material(MaterialSpec("card", base_color_texture=f_tex))
+    card = b.add_mesh("card", material=paper, **pg.quad(1.2, 1.2).arrays())
+    b.add_node("card", mesh=card, translation=(-0.75, 0.45, 0.0))
+    # Same mesh mirrored in x: det < 0, so glTF makes clockwise faces front and it still faces
+    # the camera; it must show a mirrored "F", lit, not black.
+    b.add_node("card_mirrored", mesh=card, translation=(0.75, 0.45, 0.0), scale=(-1.0, 1.0, 1.0))
+    bumps = b.add_texture("domes", tx.dome_normal_map(64, 0.42, 1.0))
+    grey = b.add_material(MaterialSpec("strip", base_color=(0.8, 0.8, 0.8, 1.0), roughness=0.5,
+                                       normal_texture=bumps))
+    # Left half: plain layout (w = +1). Right half: v mirrored, hence tangent w = -1; a correct
+    # renderer shows identical domes lit from the upper left on both halves.
+    left = pg.quad_from_frame((-0.8, -0.8, 0), (0.8, 0, 0), (0, 0.4, 0), (0.0, 0.0, 2.0, 1.0))
+    right = pg.quad_from_frame((0.8, -0.8, 0), (0.8, 0, 0), (0, 0.4, 0), (0.0, 1.0, 2.0, 0.0))
+    _object(b, "normal_strip", pg.merge([left, right]), grey)
+    _sun(b, (1.0, -1.0, -1.2), (1.0, 1.0, 1.0), 2.5)
+    _camera(b, w, h, (0, -0.05, 4.2), (0, -0.05, 0), 40.0)
+    return SceneSpec(
+        "rosetta_card", b, pg.env_uniform(16, 8, (0.25, 0.25, 0.25)), w, h, spp=64,
+        max_bounces=2, directional_lights=True,
+        tests=["rosetta", "image_compare", "normal_map", "directional"],
+        description="Camera / uv / winding / tangent-sign card: a quad with an asymmetric "
+                    "texture (red TL, green TR, blue BL, yellow BR quadrants under a black F) "
+                    "facing the camera, its x-mirrored instance to the right (negative "
+                    "determinant), and below them a dome normal-mapped strip whose right half "
+                    "has mirrored v and tangent w = -1; light from the upper left.")
+
+
+def default() -> SceneSpec:
+    w, h = 256, 256
+    b = GltfBuilder()
+    tiles = b.add_texture("floor_color", tx.checker(64, 2, (0.8, 0.8, 0.78), (0.35, 0.35, 0.36)))
+    tile_mr = b.add_texture("floor_mr", tx.metallic_roughness_checker(64, 2, (0.35, 0.8)))
+    floor = b.add_material(MaterialSpec("floor", base_color_texture=tiles, metallic=1.0,
+                                        roughness=1.0, metallic_roughness_texture=tile_mr))
+    _object(b, "floor", pg.plane(40.0, 40.0, uv_scale=40.0), floor)
+    for name, center, radius, spec in (
+        ("gold", (-1.1, 0.5, 0.0), 0.5, MaterialSpec("gold", (1.0, 0.77, 0.34, 1.0),
+                                                     metallic=1.0, roughness=0.2)),
+        ("red_plastic", (0.0, 0.5, -0.3), 0.5, MaterialSpec("red_plastic", (0.8, 0.08, 0.05, 1.0),
+                                                            roughness=0.2)),
+        ("blue_rough", (1.1, 0.5, 0.0), 0.5, MaterialSpec("blue_rough", (0.1, 0.25, 0.7, 1.0),
+                                                          roughness=0.6)),
+        ("mirror", (0.45, 0.25, 0.8), 0.25, MaterialSpec("mirror", (0.95, 0.95, 0.95, 1.0),
+                                                         metallic=1.0, roughness=0.03)),
+    ):
+        _sphere_at(b, name, b.add_material(spec), center, radius)
+    _camera(b, w, h, (0, 1.6, 5.5), (0, 0.45, 0), 32.0)
+    return SceneSpec(
+        "default", b, pg.env_sky(256, 128, sun_uv=(0.62, 0.28)), w, h, spp=256, max_bounces=4,
+        directional_lights=None, tests=["default", "smoke", "image_compare", "env_nee"],
+        description="The README's main scene: gold, red plastic, blue rough and mirror spheres "
+                    "on a checker floor (base colour + metallicRoughness textures) under the "
+                    "sky-and-sun env map.")
+
+
+SCENES: list[Callable[[], SceneSpec]] = [
+    furnace, cornell, env_glossy, alpha, normal_map, emissive,
+    rosetta_env_onehot, rosetta_env_ramp, rosetta_card, default,
+]

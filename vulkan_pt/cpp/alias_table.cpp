@@ -1,0 +1,52 @@
+#include "alias_table.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace vpt {
+
+AliasTable build_alias_table(const double* w, size_t n) {
+  if (n == 0) throw std::invalid_argument("alias table needs at least one weight");
+  if (n > (size_t(1) << 32) - 1) throw std::invalid_argument("alias table too large");
+  AliasTable t;
+  t.q.assign(n, 1.0f);
+  t.alias.resize(n);
+  t.pmf.assign(n, 0.0f);
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(w[i]) || w[i] < 0) {
+      throw std::invalid_argument("alias table weight " + std::to_string(i) +
+                                  " is negative or not finite");
+    }
+    t.total += w[i];
+    t.alias[i] = static_cast<uint32_t>(i);
+  }
+  if (t.total <= 0) return t;
+  // Vose: scaled weights n * p_i; pair each under-full bucket with an over-full donor.
+  std::vector<double> scaled(n);
+  std::vector<uint32_t> small, large;
+  small.reserve(n);
+  large.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    t.pmf[i] = static_cast<float>(w[i] / t.total);
+    scaled[i] = w[i] / t.total * double(n);
+    (scaled[i] < 1.0 ? small : large).push_back(static_cast<uint32_t>(i));
+  }
+  while (!small.empty() && !large.empty()) {
+    const uint32_t s = small.back();
+    small.pop_back();
+    const uint32_t l = large.back();
+    t.q[s] = static_cast<float>(scaled[s]);
+    t.alias[s] = l;
+    scaled[l] -= 1.0 - scaled[s];
+    if (scaled[l] < 1.0) {
+      large.pop_back();
+      small.push_back(l);
+    }
+  }
+  // Leftovers are 1 up to rounding: they keep themselves with probability 1.
+  for (uint32_t i : small) t.q[i] = 1.0f;
+  for (uint32_t i : large) t.q[i] = 1.0f;
+  return t;
+}
+
+}  // namespace vpt

@@ -1,0 +1,169 @@
+// ReferenceViewPass: the progressive path-tracing pass. Owns the scene's GPU resources, the
+// accumulation state with its reset logic, and records trace_rays. Knows nothing of glTF: the
+// Python side hands it flat arrays.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rhi/accel.h"
+#include "rhi/context.h"
+#include "rhi/descriptors.h"
+#include "rhi/pipeline.h"
+#include "rhi/resources.h"
+
+namespace vpt {
+
+enum class SamplerKind : uint32_t { Sobol = 0, Pcg = 1 };
+
+struct PassSettings {
+  uint32_t width = 256;
+  uint32_t height = 256;
+  uint32_t max_bounces = 8;
+  float max_clamp = 10.0f;  // 0 disables the firefly clamp
+  bool env_sampling = true;
+  bool directional_lights = false;  // resolved by the caller (seed: off while env sampling is on)
+  SamplerKind sampler = SamplerKind::Sobol;
+  uint32_t seed = 0;
+  bool operator==(const PassSettings& o) const;
+  bool operator!=(const PassSettings& o) const { return !(*this == o); }
+};
+
+// Everything that affects lighting; a change from one frame to the next resets accumulation.
+struct FrameInputs {
+  std::array<float, 16> camera_to_world{};  // column-major, as GLSL mat4
+  std::array<float, 16> inv_proj{};
+  float env_rotation_deg = 0.0f;
+  float env_scale = 1.0f;
+  std::vector<float> lights;  // 8 floats per light: direction xyz, 0, irradiance rgb, 0
+  PassSettings settings;
+  bool operator==(const FrameInputs& o) const;
+};
+
+struct RenderStats {
+  uint64_t frames = 0;
+  uint64_t rays = 0;
+  uint64_t paths = 0;
+  uint64_t nan_samples = 0;
+  uint64_t inf_samples = 0;
+  uint64_t negative_samples = 0;
+  double seconds = 0.0;
+};
+
+struct ShaderSet {  // SPIR-V of the five stages; any_hit may stay empty
+  rhi::Spirv raygen, miss, shadow_miss, closest_hit, any_hit;
+};
+
+struct TextureDesc {
+  uint32_t width = 0, height = 0;
+  bool srgb = false;
+  uint32_t wrap_s = 10497, wrap_t = 10497;  // glTF sampler enums
+};
+
+class ReferenceViewPass {
+ public:
+  ReferenceViewPass(std::shared_ptr<rhi::Context> ctx, ShaderSet shaders);
+
+  // ---- scene upload (before build()) ----
+  // vertices: n x 12 floats (position, normal, uv, tangent); indices: m x 3. Returns mesh id.
+  uint32_t add_mesh(const float* vertices, uint32_t vertex_count, const uint32_t* indices,
+                    uint32_t triangle_count, uint32_t material, bool opaque);
+  // to_world: 3 x 4 row-major (VkTransformMatrixKHR).
+  void add_instance(uint32_t mesh, const float* to_world_3x4);
+  void set_materials(const void* data, size_t bytes);  // 80-byte Material records (bindings.glsl)
+  uint32_t add_texture(const uint8_t* rgba8, const TextureDesc& desc);
+  void set_environment(const float* rgb, uint32_t width, uint32_t height, const float* alias_q,
+                       const uint32_t* alias_idx, const float* pmf, bool nee_possible);
+  void set_sampler_tables(const uint32_t* sobol_v, size_t sobol_count, const uint32_t* blue_noise,
+                          size_t blue_noise_count);
+  void build();  // TLAS and descriptor sets; call once after the uploads
+
+  // ---- per-frame inputs ----
+  void set_camera(const std::array<float, 16>& camera_to_world,
+                  const std::array<float, 16>& inv_proj);
+  void set_environment_transform(float rotation_deg, float scale);
+  void set_lights(const std::vector<float>& lights);
+  void set_settings(const PassSettings& s);
+  const PassSettings& settings() const { return next_.settings; }
+
+  // Renders `frames` frames of one sample per pixel each; returns what these frames did.
+  RenderStats render(uint32_t frames);
+  void reset() { force_reset_ = true; }
+  uint32_t sample_count() const { return sample_count_; }
+  uint32_t frame_seed() const { return frame_seed_; }
+  void set_frame_seed(uint32_t s) { frame_seed_ = s; }  // tests of the [0, 1) bound
+  void set_sample_count(uint32_t n);                     // tests of the [0, 1) bound
+
+  std::vector<float> read_accumulation() const { return read_image(*accumulation_); }
+  std::vector<float> read_albedo() const { return read_image(*albedo_); }
+  std::vector<float> read_normal() const { return read_image(*normal_); }
+  std::vector<float> read_denoised() const { return read_image(*denoised_); }
+  void upload_denoised(const float* rgba, size_t floats);
+
+  // ---- introspection for --stats-json ----
+  std::map<std::string, uint32_t> features() const;
+  std::vector<std::string> stages() const;
+  std::map<std::string, std::array<uint64_t, 3>> sbt_regions() const;  // offset, stride, size
+  uint32_t recursion_depth() const;
+  double blas_build_seconds() const { return blas_seconds_; }
+  uint64_t triangle_count() const { return triangles_; }
+  const rhi::Context& context() const { return *ctx_; }
+
+ private:
+  struct Mesh {
+    rhi::Buffer vertices, indices;
+    rhi::AccelerationStructure blas;
+    uint32_t material = 0;
+    uint32_t vertex_count = 0;
+    float bounds_centre[3] = {0, 0, 0};
+  };
+  struct InstanceRec {
+    uint32_t mesh;
+    std::array<float, 12> to_world;
+  };
+
+  std::vector<uint32_t> specialization() const;
+  void ensure_targets();
+  void ensure_pipeline();
+  void write_globals();
+  void record_frame(VkCommandBuffer cmd, uint32_t sample_count, uint32_t frame_seed);
+  std::vector<float> read_image(const rhi::Image& img) const;
+
+  std::shared_ptr<rhi::Context> ctx_;
+  ShaderSet shaders_;
+  bool built_ = false;
+  bool has_alpha_ = false;
+  bool has_env_ = false;
+  bool env_nee_possible_ = false;
+  uint32_t env_width_ = 0, env_height_ = 0;
+  uint64_t triangles_ = 0;
+  double blas_seconds_ = 0.0;
+
+  std::vector<Mesh> meshes_;
+  std::vector<InstanceRec> instances_;
+  std::vector<rhi::Image> textures_;
+  std::vector<rhi::Sampler> samplers_;
+  std::vector<uint32_t> texture_sampler_;
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> sampler_cache_;
+  rhi::Buffer materials_, instance_info_, geometry_info_, lights_, env_rgb_, env_alias_,
+      blue_noise_, sobol_, stats_, globals_;
+  rhi::AccelerationStructure tlas_;
+
+  rhi::DescriptorSetLayout set0_, set1_, set2_, set3_;
+  rhi::PipelineLayout layout_;
+  std::unique_ptr<rhi::DescriptorPool> pool_;
+  rhi::RayTracingPipeline pipeline_;
+  std::vector<uint32_t> pipeline_spec_;
+  std::unique_ptr<rhi::Image> accumulation_, albedo_, normal_, denoised_;
+
+  FrameInputs next_, previous_;
+  bool have_previous_ = false;
+  bool force_reset_ = true;
+  uint32_t sample_count_ = 0;
+  uint32_t frame_seed_ = 0;
+};
+
+}  // namespace vpt

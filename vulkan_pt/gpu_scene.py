@@ -1,0 +1,116 @@
+"""Packs the scene model into the flat arrays the C++ pass takes (layouts of bindings.glsl)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vulkan_pt.scene.model import EnvMap, Material, Mesh, Scene
+
+VERTEX_FLOATS = 12  # position 3, normal 3, uv 2, tangent 4
+LUMINANCE = np.array([0.212671, 0.715160, 0.072169])
+
+MATERIAL_DTYPE = np.dtype(
+    [
+        ("base_color", "<f4", 4),
+        ("emissive", "<f4", 3),
+        ("metallic", "<f4"),
+        ("roughness", "<f4"),
+        ("normal_scale", "<f4"),
+        ("alpha_cutoff", "<f4"),
+        ("alpha_mode", "<u4"),
+        ("base_color_tex", "<i4"),
+        ("metallic_roughness_tex", "<i4"),
+        ("normal_tex", "<i4"),
+        ("emissive_tex", "<i4"),
+        ("double_sided", "<u4"),
+        ("pad", "<u4", 3),
+    ]
+)
+assert MATERIAL_DTYPE.itemsize == 80
+
+
+def _tex(ref) -> int:
+    return -1 if ref is None else int(ref.index)
+
+
+def pack_materials(materials: list[Material]) -> bytes:
+    out = np.zeros(max(1, len(materials)), dtype=MATERIAL_DTYPE)
+    for i, m in enumerate(materials):
+        out[i]["base_color"] = m.base_color
+        out[i]["emissive"] = m.emissive
+        out[i]["metallic"] = m.metallic
+        out[i]["roughness"] = m.roughness
+        out[i]["normal_scale"] = m.normal_scale
+        out[i]["alpha_cutoff"] = m.alpha_cutoff
+        out[i]["alpha_mode"] = int(m.alpha_mode)
+        out[i]["base_color_tex"] = _tex(m.base_color_texture)
+        out[i]["metallic_roughness_tex"] = _tex(m.metallic_roughness_texture)
+        out[i]["normal_tex"] = _tex(m.normal_texture)
+        out[i]["emissive_tex"] = _tex(m.emissive_texture)
+        out[i]["double_sided"] = int(m.double_sided)
+    return out.tobytes()
+
+
+def uv_tangents(mesh: Mesh) -> np.ndarray:
+    """Per-vertex tangents from UV gradients, for meshes that carry none (glTF says to use
+    MikkTSpace then; scenes meant for normal-map validation ship their own)."""
+    p = mesh.positions.astype(np.float64)
+    n = mesh.normals.astype(np.float64)
+    idx = mesh.indices.astype(np.int64)
+    tangents = np.zeros_like(p)
+    bitangents = np.zeros_like(p)
+    if mesh.texcoords is not None:
+        uv = mesh.texcoords.astype(np.float64)
+        e1 = p[idx[:, 1]] - p[idx[:, 0]]
+        e2 = p[idx[:, 2]] - p[idx[:, 0]]
+        d1 = uv[idx[:, 1]] - uv[idx[:, 0]]
+        d2 = uv[idx[:, 2]] - uv[idx[:, 0]]
+        det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+        r = np.where(np.abs(det) > 1e-20, 1.0 / np.where(det == 0, 1, det), 0.0)[:, None]
+        t = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * r
+        b = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * r
+        for k in range(3):
+            np.add.at(tangents, idx[:, k], t)
+            np.add.at(bitangents, idx[:, k], b)
+    tangents -= n * np.sum(tangents * n, axis=1, keepdims=True)
+    length = np.linalg.norm(tangents, axis=1, keepdims=True)
+    fallback = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    fallback -= n * np.sum(fallback * n, axis=1, keepdims=True)
+    tangents = np.where(length > 1e-12, tangents / np.maximum(length, 1e-30), fallback)
+    tangents /= np.linalg.norm(tangents, axis=1, keepdims=True)
+    sign = np.where(np.sum(np.cross(n, tangents) * bitangents, axis=1) < 0.0, -1.0, 1.0)
+    return np.concatenate([tangents, sign[:, None]], axis=1).astype(np.float32)
+
+
+def pack_vertices(mesh: Mesh) -> np.ndarray:
+    n = len(mesh.positions)
+    out = np.zeros((n, VERTEX_FLOATS), dtype=np.float32)
+    out[:, 0:3] = mesh.positions
+    if mesh.normals is None:
+        raise ValueError(f"mesh {mesh.name!r} has no normals (the loader computes them)")
+    out[:, 3:6] = mesh.normals
+    if mesh.texcoords is not None:
+        out[:, 6:8] = mesh.texcoords
+    out[:, 8:12] = mesh.tangents if mesh.tangents is not None else uv_tangents(mesh)
+    return out
+
+
+def instance_matrix_3x4(to_world: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(to_world, dtype=np.float64)[:3, :4], dtype=np.float32)
+
+
+def mesh_is_opaque(scene: Scene, mesh: Mesh) -> bool:
+    return scene.materials[mesh.material].alpha_mode == 0
+
+
+def pack_lights(scene: Scene) -> np.ndarray:
+    rows = [[*light.direction, 0.0, *light.irradiance, 0.0] for light in scene.lights]
+    return np.asarray(rows, dtype=np.float32).reshape(-1)
+
+
+def env_sampling_weights(env: EnvMap) -> np.ndarray:
+    """Alias-table weights: luminance x sin(theta at the texel's row centre)."""
+    h = env.pixels.shape[0]
+    theta = np.pi * (np.arange(h) + 0.5) / h
+    lum = env.pixels.astype(np.float64) @ LUMINANCE
+    return np.ascontiguousarray((np.maximum(lum, 0.0) * np.sin(theta)[:, None]).reshape(-1))

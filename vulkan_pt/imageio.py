@@ -1,0 +1,190 @@
+"""Image files: float32 OpenEXR with provenance attributes, PNG previews, git revision."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from vulkan_pt.errors import InputError
+
+# Attributes OpenEXR writes itself; callers' string attributes must not shadow them.
+_RESERVED = frozenset(
+    {
+        "channels",
+        "compression",
+        "dataWindow",
+        "displayWindow",
+        "lineOrder",
+        "pixelAspectRatio",
+        "screenWindowCenter",
+        "screenWindowWidth",
+        "type",
+        "tiles",
+        "name",
+        "version",
+        "chunkCount",
+    }
+)
+NAN_COLOUR = (255, 0, 255)  # magenta: NaN / Inf pixels in previews
+
+
+def write_exr(
+    path: Path,
+    rgb: np.ndarray,
+    header: dict[str, str] | None = None,
+    extra_channels: dict[str, np.ndarray] | None = None,
+) -> None:
+    """Write (H, W, 3|4) as float32 R, G, B[, A], ZIP-compressed, with string attributes.
+
+    ``extra_channels``: name -> (H, W) becomes channel ``name``; (H, W, 3) becomes
+    ``name.R``, ``name.G``, ``name.B`` (an EXR layer). The file is written atomically.
+    """
+    import OpenEXR
+
+    path = Path(path)
+    rgb = np.asarray(rgb)
+    if rgb.ndim != 3 or rgb.shape[2] not in (3, 4):
+        raise ValueError(f"expected (H, W, 3) or (H, W, 4), got shape {rgb.shape}")
+    height, width = rgb.shape[:2]
+    channels: dict[str, np.ndarray] = {
+        name: np.ascontiguousarray(rgb[..., i], dtype=np.float32)
+        for i, name in enumerate("RGBA"[: rgb.shape[2]])
+    }
+    for name, image in (extra_channels or {}).items():
+        image = np.asarray(image)
+        if image.shape[:2] != (height, width):
+            raise ValueError(f"extra channel {name!r}: shape {image.shape} != {(height, width)}")
+        if image.ndim == 2 or (image.ndim == 3 and image.shape[2] == 1):
+            channels[name] = np.ascontiguousarray(image.reshape(height, width), dtype=np.float32)
+        elif image.ndim == 3 and image.shape[2] in (3, 4):
+            for i, c in enumerate("RGBA"[: image.shape[2]]):
+                channels[f"{name}.{c}"] = np.ascontiguousarray(image[..., i], dtype=np.float32)
+        else:
+            raise ValueError(f"extra channel {name!r}: unsupported shape {image.shape}")
+
+    attributes: dict[str, object] = {
+        "compression": OpenEXR.ZIP_COMPRESSION,
+        "type": OpenEXR.scanlineimage,
+    }
+    for key, value in (header or {}).items():
+        if key in _RESERVED:
+            raise ValueError(f"header attribute {key!r} is reserved by OpenEXR")
+        if not isinstance(value, str):
+            raise TypeError(f"header attribute {key!r} must be a str, got {type(value).__name__}")
+        attributes[key] = value
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with OpenEXR.File(attributes, channels) as f:
+            f.write(str(tmp))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def read_exr(path: Path) -> tuple[np.ndarray, dict[str, str]]:
+    """(H, W, 3|4) float32 RGB[A] and the file's string attributes."""
+    channels, attributes = _read_channels(Path(path))
+    names = ["R", "G", "B"] + (["A"] if "A" in channels else [])
+    if not all(c in channels for c in names):
+        raise InputError(path, f"no R, G, B channels; found {sorted(channels)}")
+    rgb = np.stack([channels[c] for c in names], axis=-1).astype(np.float32)
+    return rgb, attributes
+
+
+def read_exr_channels(path: Path) -> dict[str, np.ndarray]:
+    """Every channel as float32 (H, W); layers ``name.R/G/B`` also grouped as (H, W, 3)."""
+    channels, _ = _read_channels(Path(path))
+    out = {name: image.astype(np.float32) for name, image in channels.items()}
+    layers = {name.rsplit(".", 1)[0] for name in channels if "." in name}
+    for layer in sorted(layers):
+        parts = [f"{layer}.{c}" for c in "RGB"]
+        if all(p in channels for p in parts):
+            out[layer] = np.stack([out[p] for p in parts], axis=-1)
+    return out
+
+
+def _read_channels(path: Path) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    import OpenEXR
+
+    if not path.is_file():
+        raise InputError(path, "EXR file not found")
+    try:
+        # Copy inside the block: the binding clears header() when the file closes.
+        with OpenEXR.File(str(path), separate_channels=True) as f:
+            attributes = {k: v for k, v in f.header().items() if isinstance(v, str)}
+            channels = {name: np.array(ch.pixels) for name, ch in f.channels().items()}
+    except Exception as exc:  # the binding raises bare RuntimeError/ValueError/OSError
+        raise InputError(path, f"cannot read OpenEXR file ({exc})") from exc
+    return channels, attributes
+
+
+def aces_fitted(rgb: np.ndarray) -> np.ndarray:
+    """Stephen Hill's fit of the ACES RRT + sRGB ODT (linear Rec.709 in, display-linear out)."""
+    input_matrix = np.array(
+        [
+            [0.59719, 0.35458, 0.04823],
+            [0.07600, 0.90834, 0.01566],
+            [0.02840, 0.13383, 0.83777],
+        ]
+    )
+    output_matrix = np.array(
+        [
+            [1.60475, -0.53108, -0.07367],
+            [-0.10208, 1.10813, -0.00605],
+            [-0.00327, -0.07276, 1.07602],
+        ]
+    )
+    v = rgb @ input_matrix.T
+    v = (v * (v + 0.0245786) - 0.000090537) / (v * (0.983729 * v + 0.4329510) + 0.238081)
+    return np.clip(v @ output_matrix.T, 0.0, 1.0)
+
+
+def srgb_oetf(linear: np.ndarray) -> np.ndarray:
+    linear = np.clip(linear, 0.0, 1.0)
+    return np.where(
+        linear <= 0.0031308, 12.92 * linear, 1.055 * np.power(linear, 1.0 / 2.4) - 0.055
+    )
+
+
+def tonemap_to_srgb8(rgb: np.ndarray, exposure: float = 1.0) -> np.ndarray:
+    """Linear (H, W, >=3) -> (H, W, 3) uint8: exposure, ACES fitted, sRGB; NaN/Inf magenta."""
+    rgb = np.asarray(rgb, dtype=np.float64)[..., :3]
+    bad = ~np.isfinite(rgb).all(axis=-1)
+    clean = np.where(bad[..., None], 0.0, np.maximum(rgb, 0.0)) * exposure
+    out = np.round(srgb_oetf(aces_fitted(clean)) * 255.0).astype(np.uint8)
+    out[bad] = NAN_COLOUR
+    return out
+
+
+def write_png_preview(path: Path, rgb: np.ndarray, exposure: float = 1.0) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(tonemap_to_srgb8(rgb, exposure)).save(path)
+
+
+def git_revision(repo_dir: Path) -> str:
+    """Short commit hash, with "-dirty" if tracked files differ from it; "unknown" outside git."""
+    env = {**os.environ, "GIT_OPTIONAL_LOCKS": "0"}  # never touch the index (read-only query)
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", "-C", str(repo_dir), *args],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+            env=env,
+        ).stdout.strip()
+
+    try:
+        revision = git("rev-parse", "--short", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return f"{revision}-dirty" if dirty else revision

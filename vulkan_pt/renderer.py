@@ -1,0 +1,242 @@
+"""The Python API of the Vulkan pass: load a scene, set settings, render N samples, read back
+the accumulation / albedo / normal as float32 arrays, plus statistics."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from vulkan_pt import gpu_scene
+from vulkan_pt.camera import camera_matrices
+from vulkan_pt.sampler import blue_noise_offsets_u32, blue_noise_texture, sobol_direction_numbers
+from vulkan_pt.scene.model import Camera, Scene
+from vulkan_pt.scene.settings import RenderSettings
+from vulkan_pt.shader_compiler import ShaderSet, compile_shader_set
+
+SAMPLERS = ("sobol", "pcg")
+
+
+@dataclass(frozen=True)
+class PassOptions:
+    """Vulkan-side options that the Mitsuba side does not share."""
+
+    max_clamp: float = 10.0  # firefly clamp; 0 disables (validation always disables it)
+    sampler: str = "sobol"
+    device: str = "lavapipe"
+    shader_dir: Path | None = None
+    validation: bool = False  # VK_LAYER_KHRONOS_validation with an error-counting messenger
+
+
+@dataclass
+class RenderStats:
+    frames: int = 0
+    rays: int = 0
+    paths: int = 0
+    nan_samples: int = 0
+    inf_samples: int = 0
+    negative_samples: int = 0
+    seconds: float = 0.0
+
+    def add(self, d: dict) -> None:
+        for k in ("frames", "rays", "paths", "nan_samples", "inf_samples", "negative_samples"):
+            setattr(self, k, getattr(self, k) + int(d[k]))
+        self.seconds += float(d["seconds"])
+
+    @property
+    def ms_per_frame(self) -> float:
+        return 1e3 * self.seconds / self.frames if self.frames else 0.0
+
+    @property
+    def rays_per_second(self) -> float:
+        return self.rays / self.seconds if self.seconds > 0 else 0.0
+
+    @property
+    def paths_per_second(self) -> float:
+        return self.paths / self.seconds if self.seconds > 0 else 0.0
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d.update(
+            ms_per_frame=self.ms_per_frame,
+            rays_per_second=self.rays_per_second,
+            paths_per_second=self.paths_per_second,
+        )
+        return d
+
+
+def _core():
+    from vulkan_pt import _core  # the compiled host; imported only when rendering
+
+    return _core
+
+
+@dataclass
+class Renderer:
+    scene: Scene
+    settings: RenderSettings
+    options: PassOptions = field(default_factory=PassOptions)
+    context: object | None = None  # a shared _core.Context (one device for several renderers)
+
+    def __post_init__(self) -> None:
+        if self.options.sampler not in SAMPLERS:
+            raise ValueError(f"sampler must be one of {SAMPLERS}")
+        if self.scene.camera is None:
+            raise ValueError("the scene has no camera")
+        core = _core()
+        if self.context is None:
+            self.context = core.Context(self.options.device, self.options.validation)
+        t0 = time.perf_counter()
+        self.shaders: ShaderSet = compile_shader_set(self.options.shader_dir)
+        self.shader_seconds = time.perf_counter() - t0
+        s = self.shaders
+        self._pass = core.ReferenceViewPass(
+            self.context, s.raygen, s.miss, s.shadow_miss, s.closest_hit, s.any_hit
+        )
+        t0 = time.perf_counter()
+        self._upload_scene()
+        self.upload_seconds = time.perf_counter() - t0
+        self.apply_settings(self.settings)
+        self.set_camera(self.scene.camera)
+        self.total = RenderStats()
+
+    # ---- scene upload ---------------------------------------------------------------------
+    def _upload_scene(self) -> None:
+        p, scene = self._pass, self.scene
+        for mesh in scene.meshes:
+            p.add_mesh(
+                gpu_scene.pack_vertices(mesh),
+                np.ascontiguousarray(mesh.indices, dtype=np.uint32),
+                mesh.material,
+                gpu_scene.mesh_is_opaque(scene, mesh),
+            )
+        for inst in scene.instances:
+            p.add_instance(inst.mesh, gpu_scene.instance_matrix_3x4(inst.to_world))
+        p.set_materials(gpu_scene.pack_materials(scene.materials))
+        for tex in scene.textures:
+            p.add_texture(
+                np.ascontiguousarray(tex.pixels, dtype=np.uint8), tex.srgb, tex.wrap_s, tex.wrap_t
+            )
+        if scene.env is not None:
+            env = scene.env
+            q, alias, pmf, total = _core().build_alias_table(gpu_scene.env_sampling_weights(env))
+            rgb = np.ascontiguousarray(env.pixels, dtype=np.float32)
+            p.set_environment(rgb, q, alias, pmf, total > 0.0)  # all-zero map: no env NEE
+            self.env_weight_total = total
+        sobol = np.ascontiguousarray(sobol_direction_numbers().reshape(-1), dtype=np.uint32)
+        noise = blue_noise_offsets_u32(blue_noise_texture()).reshape(-1).astype(np.uint32)
+        p.set_sampler_tables(sobol, noise)
+        p.build()
+
+    # ---- per-frame inputs (changes reset the accumulation) -------------------------------
+    def set_camera(self, camera: Camera) -> None:
+        c2w, inv_proj = camera_matrices(camera, self.settings.width, self.settings.height)
+        self._pass.set_camera(c2w, inv_proj)
+
+    def set_environment_transform(self, rotation_deg: float, scale: float) -> None:
+        self._pass.set_environment_transform(rotation_deg, scale)
+
+    def apply_settings(self, settings: RenderSettings, options: PassOptions | None = None) -> None:
+        settings.validate()
+        self.settings = settings
+        if options is not None:
+            self.options = options
+        core = _core()
+        ps = core.PassSettings()
+        ps.width, ps.height = settings.width, settings.height
+        ps.max_bounces = settings.max_bounces
+        ps.max_clamp = float(self.options.max_clamp)
+        ps.env_sampling = settings.env_sampling
+        self.directional_lights = settings.directional_on(self.scene)
+        ps.directional_lights = self.directional_lights
+        ps.sampler = (
+            core.SamplerKind.PCG if self.options.sampler == "pcg" else core.SamplerKind.SOBOL
+        )
+        ps.seed = settings.seed
+        self._pass.settings = ps
+        lights = gpu_scene.pack_lights(self.scene) if self.directional_lights else np.zeros(0)
+        self._pass.set_lights(np.ascontiguousarray(lights, dtype=np.float32))
+        env = self.scene.env
+        if env is not None:
+            self._pass.set_environment_transform(env.rotation_y_deg, env.scale)
+        if self.scene.camera is not None:
+            self.set_camera(self.scene.camera)
+
+    # ---- rendering --------------------------------------------------------------------------
+    def render(
+        self, spp: int, progress: bool = False, batch_seconds: float = 0.5, on_batch=None
+    ) -> RenderStats:
+        """Renders `spp` more frames of one sample per pixel; batches frames per submission."""
+        stats = RenderStats()
+        batch = 1
+        with tqdm(total=spp, unit="spp", disable=not progress, leave=False) as bar:
+            while stats.frames < spp:
+                n = min(batch, spp - stats.frames)
+                d = self._pass.render(n)
+                stats.add(d)
+                bar.update(n)
+                per_frame = d["seconds"] / max(n, 1)
+                batch = max(1, min(256, int(batch_seconds / max(per_frame, 1e-6))))
+                if on_batch is not None:
+                    on_batch(self.sample_count)
+        self.total.add(asdict(stats))
+        return stats
+
+    def reset(self) -> None:
+        self._pass.reset()
+
+    @property
+    def sample_count(self) -> int:
+        return self._pass.sample_count
+
+    @property
+    def raw(self):
+        """The underlying _core.ReferenceViewPass (tests poke at sample/frame counters)."""
+        return self._pass
+
+    def accumulation(self) -> np.ndarray:
+        """Running mean, (H, W, 3) float32 linear radiance."""
+        return self._pass.read_accumulation()[..., :3].copy()
+
+    def invalid_sample_counts(self) -> np.ndarray:
+        """Per-pixel count of NaN / Inf samples since the last reset (they contribute zero)."""
+        return self._pass.read_accumulation()[..., 3].copy()
+
+    def albedo(self) -> np.ndarray:
+        return self._pass.read_albedo()[..., :3].copy()
+
+    def normal(self) -> np.ndarray:
+        return self._pass.read_normal()[..., :3].copy()
+
+    def upload_denoised(self, rgb: np.ndarray) -> None:
+        rgba = np.ones((*rgb.shape[:2], 4), dtype=np.float32)
+        rgba[..., :3] = rgb
+        self._pass.upload_denoised(rgba)
+
+    def denoised(self) -> np.ndarray:
+        return self._pass.read_denoised()[..., :3].copy()
+
+    # ---- introspection ------------------------------------------------------------------------
+    def pipeline_info(self) -> dict:
+        p = self._pass
+        return {
+            "stages": p.stages(),
+            "sbt_regions": {
+                k: {"offset": v[0], "stride": v[1], "size": v[2]}
+                for k, v in p.sbt_regions().items()
+            },
+            "recursion_depth": p.recursion_depth,
+            "device_max_recursion_depth": self.context.max_recursion_depth,
+            "features": {k: bool(v) for k, v in p.features().items()},
+            "shader_dir": str(self.shaders.directory),
+        }
+
+    def device_info(self) -> dict:
+        return {
+            "device": self.context.device_name,
+            "driver": self.context.driver_name,
+            "is_cpu": self.context.is_cpu,
+        }

@@ -1,0 +1,666 @@
+"""glTF 2.0 reader (.gltf with external or data: buffers, and .glb) into the scene model.
+
+Our own reader (json + numpy) so that every malformed input becomes an ``InputError`` naming
+the file and the problem, and so that exactly the supported subset is accepted: triangle
+primitives, metal-roughness materials, perspective cameras and directional lights.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import struct
+import warnings
+from dataclasses import dataclass, field
+from io import BytesIO
+from pathlib import Path
+from typing import Any
+from urllib.parse import unquote
+
+import numpy as np
+from PIL import Image, UnidentifiedImageError
+
+from vulkan_pt.errors import InputError
+from vulkan_pt.scene.model import (
+    AlphaMode,
+    Camera,
+    DirectionalLight,
+    Instance,
+    Material,
+    Mesh,
+    Scene,
+    Texture,
+    TextureRef,
+)
+
+SUPPORTED_EXTENSIONS = frozenset({"KHR_lights_punctual", "KHR_materials_emissive_strength"})
+MAX_TEXTURE_SIDE = 16384
+MAX_TRIANGLES = 50_000_000  # instanced, over the whole scene
+
+_GLB_MAGIC = 0x46546C67  # "glTF"
+_CHUNK_JSON = 0x4E4F534A
+_CHUNK_BIN = 0x004E4942
+
+_COMPONENT_DTYPES = {
+    5120: np.dtype("<i1"),
+    5121: np.dtype("<u1"),
+    5122: np.dtype("<i2"),
+    5123: np.dtype("<u2"),
+    5125: np.dtype("<u4"),
+    5126: np.dtype("<f4"),
+}
+# Normalized integers map to [0, 1] (unsigned) or [-1, 1] (signed, max(c / MAX, -1)).
+_NORMALIZE_DIVISOR = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0, 5125: 4294967295.0}
+_TYPE_COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+_WRAP_MODES = {10497, 33071, 33648}
+_ALPHA_MODES = {"OPAQUE": AlphaMode.OPAQUE, "MASK": AlphaMode.MASK, "BLEND": AlphaMode.BLEND}
+
+
+def load_gltf(path: Path, strict: bool = False) -> Scene:
+    """Load the default scene (``scene`` or 0) of a .gltf / .glb file.
+
+    ``strict`` turns warnings about ignored content (point and spot lights, unsupported optional
+    extensions, skins, morph targets) into ``InputError``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "file not found")
+    loader = _Loader(path, strict)
+    try:
+        return loader.load()
+    except InputError:
+        raise
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as exc:
+        # A safety net for structurally broken documents (wrong JSON types, missing keys) that
+        # the explicit checks below do not anticipate: still a user error, never a traceback.
+        raise InputError(path, f"malformed glTF ({type(exc).__name__}: {exc})") from exc
+
+
+@dataclass
+class _Loader:
+    path: Path
+    strict: bool
+    doc: dict[str, Any] = field(default_factory=dict)
+    glb_bin: bytes | None = None
+    scene: Scene = field(default_factory=Scene)
+    _buffers: dict[int, bytes] = field(default_factory=dict)
+    _meshes: dict[int, list[int]] = field(default_factory=dict)  # glTF mesh -> Scene.meshes
+    _materials: dict[int | None, int] = field(default_factory=dict)  # glTF -> Scene.materials
+    _textures: dict[tuple[int, bool], int] = field(default_factory=dict)  # (index, srgb) -> ours
+    _camera_node: int | None = None
+
+    # ---- document ---------------------------------------------------------------------------
+
+    def load(self) -> Scene:
+        self.scene.source = self.path
+        self._record(self.path)
+        self.doc = self._read_document()
+        self._check_asset()
+        self._check_extensions()
+        for root, to_world in self._traverse():
+            self._visit_node(root, to_world)
+        if self.scene.triangle_count > MAX_TRIANGLES:
+            raise self._error(
+                f"{self.scene.triangle_count} instanced triangles exceed the limit of "
+                f"{MAX_TRIANGLES}"
+            )
+        return self.scene
+
+    def _error(self, problem: str) -> InputError:
+        return InputError(self.path, problem)
+
+    def _warn(self, message: str) -> None:
+        if self.strict:
+            raise self._error(f"{message} (strict mode)")
+        warnings.warn(f"{self.path}: {message}", stacklevel=4)
+
+    def _record(self, file: Path) -> None:
+        if file not in self.scene.files:
+            self.scene.files.append(file)
+
+    def _read_document(self) -> dict[str, Any]:
+        data = self.path.read_bytes()
+        if self.path.suffix.lower() == ".glb" or data[:4] == b"glTF":
+            json_bytes = self._split_glb(data)
+        else:
+            json_bytes = data
+        try:
+            doc = json.loads(json_bytes.decode("utf-8-sig"))
+        except UnicodeDecodeError as exc:
+            raise self._error(f"malformed JSON: not UTF-8 ({exc})") from exc
+        except json.JSONDecodeError as exc:
+            raise self._error(
+                f"malformed JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+            ) from exc
+        if not isinstance(doc, dict):
+            raise self._error("malformed glTF: the top level is not a JSON object")
+        return doc
+
+    def _split_glb(self, data: bytes) -> bytes:
+        if len(data) < 20:
+            raise self._error("truncated GLB: shorter than its 12-byte header and one chunk")
+        magic, version, length = struct.unpack_from("<III", data, 0)
+        if magic != _GLB_MAGIC:
+            raise self._error("not a GLB file (bad magic)")
+        if version != 2:
+            raise self._error(f"GLB container version {version} unsupported (need 2)")
+        if length > len(data):
+            raise self._error(f"truncated GLB: header says {length} bytes, file has {len(data)}")
+        json_chunk: bytes | None = None
+        offset = 12
+        index = 0
+        while offset + 8 <= length:
+            chunk_len, chunk_type = struct.unpack_from("<II", data, offset)
+            start, end = offset + 8, offset + 8 + chunk_len
+            if end > length:
+                raise self._error(f"truncated GLB: chunk {index} runs past the end of the file")
+            if index == 0:
+                if chunk_type != _CHUNK_JSON:
+                    raise self._error("malformed GLB: the first chunk is not JSON")
+                json_chunk = data[start:end]
+            elif index == 1 and chunk_type == _CHUNK_BIN:
+                self.glb_bin = data[start:end]
+            offset = end + (-chunk_len % 4)  # chunks are 4-byte aligned
+            index += 1
+        if json_chunk is None:
+            raise self._error("malformed GLB: no JSON chunk")
+        return json_chunk.rstrip(b" \x00")
+
+    def _check_asset(self) -> None:
+        asset = self.doc.get("asset")
+        if not isinstance(asset, dict) or "version" not in asset:
+            raise self._error("malformed glTF: missing asset.version")
+        version = str(asset["version"])
+        if not version.startswith("2."):
+            raise self._error(f"glTF version {version} unsupported (need 2.x)")
+
+    def _check_extensions(self) -> None:
+        required = list(self.doc.get("extensionsRequired", []))
+        bad = sorted(set(required) - SUPPORTED_EXTENSIONS)
+        if bad:
+            raise self._error(f"required extension(s) unsupported: {', '.join(bad)}")
+        used = sorted(set(self.doc.get("extensionsUsed", [])) - SUPPORTED_EXTENSIONS)
+        if used:
+            self._warn(f"ignoring unsupported extension(s): {', '.join(used)}")
+
+    def _item(self, kind: str, index: Any, referrer: str) -> dict[str, Any]:
+        items = self.doc.get(kind, [])
+        if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(items):
+            raise self._error(
+                f"{referrer} refers to {kind}[{index}], out of range ({len(items)} {kind})"
+            )
+        item = items[index]
+        if not isinstance(item, dict):
+            raise self._error(f"malformed glTF: {kind}[{index}] is not an object")
+        return item
+
+    # ---- node hierarchy ---------------------------------------------------------------------
+
+    def _traverse(self) -> list[tuple[int, np.ndarray]]:
+        """Depth-first pre-order over the chosen scene: (node index, node-to-world) pairs."""
+        scenes = self.doc.get("scenes", [])
+        if scenes:
+            scene_index = self.doc.get("scene", 0)
+            roots = self._item("scenes", scene_index, "the document").get("nodes", [])
+        else:
+            # No scenes: render every root node rather than nothing.
+            children = {c for n in self.doc.get("nodes", []) for c in n.get("children", [])}
+            roots = [i for i in range(len(self.doc.get("nodes", []))) if i not in children]
+        order: list[tuple[int, np.ndarray]] = []
+        seen: set[int] = set()
+        stack = [(r, np.eye(4), "the scene") for r in reversed(roots)]
+        while stack:
+            index, parent, referrer = stack.pop()
+            node = self._item("nodes", index, referrer)
+            if index in seen:
+                raise self._error(f"node {index} has several parents or is part of a cycle")
+            seen.add(index)
+            to_world = parent @ self._local_matrix(node, index)
+            order.append((index, to_world))
+            for child in reversed(node.get("children", [])):
+                stack.append((child, to_world, f"node {index}"))
+        return order
+
+    def _local_matrix(self, node: dict[str, Any], index: int) -> np.ndarray:
+        if "matrix" in node:
+            values = np.asarray(node["matrix"], dtype=np.float64)
+            if values.shape != (16,):
+                raise self._error(f"node {index}: matrix must have 16 numbers")
+            matrix = values.reshape(4, 4).T  # glTF stores column-major
+        else:
+            t = self._vector(node.get("translation", [0, 0, 0]), 3, f"node {index} translation")
+            q = self._vector(node.get("rotation", [0, 0, 0, 1]), 4, f"node {index} rotation")
+            s = self._vector(node.get("scale", [1, 1, 1]), 3, f"node {index} scale")
+            matrix = np.eye(4)
+            matrix[:3, :3] = _quat_to_matrix(q, self, index) * s[None, :]
+            matrix[:3, 3] = t
+        if not np.all(np.isfinite(matrix)):
+            raise self._error(f"node {index}: non-finite transform")
+        return matrix
+
+    def _vector(self, value: Any, n: int, what: str) -> np.ndarray:
+        arr = np.asarray(value, dtype=np.float64)
+        if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+            raise self._error(f"{what} must be {n} finite numbers, got {value!r}")
+        return arr
+
+    def _visit_node(self, index: int, to_world: np.ndarray) -> None:
+        node = self.doc["nodes"][index]
+        if "mesh" in node:
+            if "skin" in node:
+                self._warn(f"node {index}: skinning ignored, the mesh is drawn in its bind pose")
+            self._add_instances(node["mesh"], index, to_world)
+        if "camera" in node and self._camera_node is None:
+            self._camera_node = index
+            self.scene.camera = self._camera(node["camera"], index, to_world)
+        light_ext = node.get("extensions", {}).get("KHR_lights_punctual")
+        if light_ext is not None:
+            self._light(light_ext.get("light"), index, to_world)
+
+    # ---- cameras and lights -----------------------------------------------------------------
+
+    def _camera(self, cam_index: Any, node_index: int, to_world: np.ndarray) -> Camera:
+        cam = self._item("cameras", cam_index, f"node {node_index}")
+        label = f"camera {cam_index} ({cam.get('name', 'unnamed')}) on node {node_index}"
+        if cam.get("type") != "perspective":
+            kind = cam.get("type")
+            raise self._error(f"{label}: {kind!r} cameras unsupported (perspective only)")
+        persp = cam.get("perspective", {})
+        yfov = float(persp.get("yfov", float("nan")))
+        znear = float(persp.get("znear", float("nan")))
+        if not 0.0 < yfov < math.pi:
+            raise self._error(f"{label}: yfov {yfov} must be in (0, pi) radians")
+        if not znear > 0.0 or not math.isfinite(znear):
+            raise self._error(f"{label}: znear {znear} must be positive")
+        # Cameras ignore the node's scale (glTF spec); keep only the rotation and translation.
+        linear = to_world[:3, :3]
+        u, sigma, vt = np.linalg.svd(linear)
+        if sigma[-1] < 1e-12 * max(sigma[0], 1e-300):
+            raise self._error(f"{label}: degenerate (zero-scale) camera transform")
+        rotation = u @ vt
+        if np.linalg.det(rotation) < 0.0:
+            raise self._error(f"{label}: camera transform mirrors the image (negative scale)")
+        matrix = np.eye(4)
+        matrix[:3, :3] = rotation
+        matrix[:3, 3] = to_world[:3, 3]
+        return Camera(to_world=matrix, yfov=yfov, znear=znear)
+
+    def _light(self, light_index: Any, node_index: int, to_world: np.ndarray) -> None:
+        lights = self.doc.get("extensions", {}).get("KHR_lights_punctual", {}).get("lights", [])
+        if not isinstance(light_index, int) or not 0 <= light_index < len(lights):
+            raise self._error(
+                f"node {node_index} refers to KHR_lights_punctual light {light_index}, "
+                f"out of range ({len(lights)} lights)"
+            )
+        light = lights[light_index]
+        kind = light.get("type")
+        label = f"light {light_index} ({light.get('name', 'unnamed')}, {kind})"
+        if kind != "directional":
+            self._warn(f"{label} on node {node_index} ignored: only directional lights supported")
+            return
+        color = self._vector(light.get("color", [1, 1, 1]), 3, f"{label} color")
+        intensity = float(light.get("intensity", 1.0))
+        if not math.isfinite(intensity) or intensity < 0.0 or np.any(color < 0.0):
+            raise self._error(f"{label}: colour and intensity must be finite and non-negative")
+        direction = to_world[:3, :3] @ np.array([0.0, 0.0, -1.0])
+        norm = float(np.linalg.norm(direction))
+        if not norm > 1e-12:
+            raise self._error(f"{label} on node {node_index}: degenerate transform")
+        irradiance = tuple(float(c) * intensity for c in color)
+        self.scene.lights.append(
+            DirectionalLight(direction=direction / norm, irradiance=irradiance)
+        )
+
+    # ---- meshes -----------------------------------------------------------------------------
+
+    def _add_instances(self, mesh_index: Any, node_index: int, to_world: np.ndarray) -> None:
+        if abs(np.linalg.det(to_world[:3, :3])) < 1e-30:
+            warnings.warn(
+                f"{self.path}: node {node_index} has a singular transform; its mesh is skipped",
+                stacklevel=4,
+            )
+            return
+        if mesh_index not in self._meshes:
+            self._meshes[mesh_index] = self._load_mesh(mesh_index, node_index)
+        for ours in self._meshes[mesh_index]:
+            self.scene.instances.append(Instance(mesh=ours, to_world=to_world.copy()))
+
+    def _load_mesh(self, mesh_index: int, node_index: int) -> list[int]:
+        mesh = self._item("meshes", mesh_index, f"node {node_index}")
+        name = mesh.get("name") or f"mesh{mesh_index}"
+        if any(w != 0 for w in mesh.get("weights", [])):
+            self._warn(f"mesh {mesh_index} ({name}): morph target weights ignored")
+        ours: list[int] = []
+        for p, prim in enumerate(mesh.get("primitives", [])):
+            label = f"mesh {mesh_index} ({name}) primitive {p}"
+            ours.append(len(self.scene.meshes))
+            self.scene.meshes.append(self._load_primitive(prim, f"{name}/{p}", label))
+        return ours
+
+    def _load_primitive(self, prim: dict[str, Any], name: str, label: str) -> Mesh:
+        mode = prim.get("mode", 4)
+        if mode != 4:
+            raise self._error(f"{label}: primitive mode {mode} unsupported (triangles, 4, only)")
+        attrs = prim.get("attributes", {})
+        if "POSITION" not in attrs:
+            raise self._error(f"{label}: no POSITION attribute")
+        positions = self._accessor(attrs["POSITION"], f"{label} POSITION", 3)
+        n = len(positions)
+        if not np.all(np.isfinite(positions)):
+            bad = int(np.argmax(~np.all(np.isfinite(positions), axis=1)))
+            raise self._error(f"{label}: non-finite (NaN or Inf) position at vertex {bad}")
+
+        if "indices" in prim:
+            flat = self._accessor(prim["indices"], f"{label} indices", 1, index_buffer=True)[:, 0]
+        else:
+            flat = np.arange(n, dtype=np.uint32)
+        if len(flat) % 3 != 0:
+            raise self._error(f"{label}: {len(flat)} indices is not a multiple of 3")
+        if len(flat) // 3 > MAX_TRIANGLES:
+            raise self._error(f"{label}: {len(flat) // 3} triangles exceed {MAX_TRIANGLES}")
+        if len(flat) and int(flat.max()) >= n:
+            first = int(np.argmax(flat >= n))
+            raise self._error(
+                f"{label}: index {int(flat[first])} at position {first} out of bounds "
+                f"({n} vertices)"
+            )
+        indices = flat.astype(np.uint32).reshape(-1, 3)
+
+        def optional(attr: str, comps: int) -> np.ndarray | None:
+            if attr not in attrs:
+                return None
+            values = self._accessor(attrs[attr], f"{label} {attr}", comps)
+            if len(values) != n:
+                raise self._error(f"{label}: {attr} has {len(values)} entries, POSITION has {n}")
+            if not np.all(np.isfinite(values)):
+                raise self._error(f"{label}: non-finite (NaN or Inf) values in {attr}")
+            return values
+
+        normals = optional("NORMAL", 3)
+        if normals is None:
+            normals = smooth_normals(positions, indices)
+        texcoords = optional("TEXCOORD_0", 2)
+        tangents = optional("TANGENT", 4)
+        if prim.get("targets"):
+            self._warn(f"{label}: morph targets ignored")
+        return Mesh(
+            name=name,
+            positions=positions,
+            indices=indices,
+            material=self._material(prim.get("material"), label),
+            normals=normals,
+            texcoords=texcoords,
+            tangents=tangents,
+        )
+
+    def _accessor(
+        self, index: Any, what: str, ncomp: int, index_buffer: bool = False
+    ) -> np.ndarray:
+        """Decode accessor ``index`` to (count, ncomp) float32, or uint32 for an index buffer."""
+        acc = self._item("accessors", index, what)
+        where = f"{what} (accessor {index})"
+        if "sparse" in acc:
+            raise self._error(f"{where}: sparse accessors unsupported")
+        ctype = acc.get("componentType")
+        if ctype not in _COMPONENT_DTYPES:
+            raise self._error(f"{where}: unknown componentType {ctype}")
+        comps = _TYPE_COMPONENTS.get(acc.get("type"))
+        if comps != ncomp:
+            raise self._error(f"{where}: type {acc.get('type')!r}, expected {ncomp} component(s)")
+        count = acc.get("count")
+        if not isinstance(count, int) or count < 0:
+            raise self._error(f"{where}: bad count {count!r}")
+        if count > 3 * MAX_TRIANGLES:
+            raise self._error(f"{where}: absurd count {count} (limit {3 * MAX_TRIANGLES})")
+        dtype = _COMPONENT_DTYPES[ctype]
+        if index_buffer and ctype not in (5121, 5123, 5125):
+            raise self._error(f"{where}: indices must be unsigned byte, short or int")
+        elem = dtype.itemsize * comps
+
+        if "bufferView" not in acc:
+            raw = np.zeros((count, comps), dtype=dtype)  # spec: no bufferView means zeros
+        else:
+            view_index = acc["bufferView"]
+            view = self._item("bufferViews", view_index, where)
+            data = self._buffer(view.get("buffer"), f"bufferView {view_index}")
+            view_offset = int(view.get("byteOffset", 0))
+            view_length = int(view.get("byteLength", -1))
+            if view_offset < 0 or view_length < 0 or view_offset + view_length > len(data):
+                raise self._error(
+                    f"bufferView {view_index}: bytes [{view_offset}, {view_offset + view_length})"
+                    f" out of range of buffer {view.get('buffer')} ({len(data)} bytes)"
+                )
+            stride = int(view.get("byteStride", 0)) or elem
+            if stride < elem:
+                raise self._error(f"bufferView {view_index}: byteStride {stride} < element size")
+            offset = int(acc.get("byteOffset", 0))
+            needed = offset + stride * (count - 1) + elem if count else 0
+            if offset < 0 or needed > view_length:
+                raise self._error(
+                    f"{where}: {count} elements need {needed} bytes, bufferView {view_index} "
+                    f"has {view_length}"
+                )
+            raw = np.ndarray(
+                shape=(count, comps),
+                dtype=dtype,
+                buffer=data,
+                offset=view_offset + offset,
+                strides=(stride, dtype.itemsize),
+            ).copy()
+        if index_buffer:
+            return raw.astype(np.uint32)
+        if acc.get("normalized", False) and ctype in _NORMALIZE_DIVISOR:
+            values = raw.astype(np.float64) / _NORMALIZE_DIVISOR[ctype]
+            return np.maximum(values, -1.0).astype(np.float32)
+        return raw.astype(np.float32)
+
+    def _buffer(self, index: Any, referrer: str) -> bytes:
+        if index in self._buffers:
+            return self._buffers[index]
+        buf = self._item("buffers", index, referrer)
+        length = buf.get("byteLength")
+        if not isinstance(length, int) or length < 0:
+            raise self._error(f"buffer {index}: bad byteLength {length!r}")
+        if "uri" in buf:
+            data = self._read_uri(buf["uri"], f"buffer {index}")
+        elif self.glb_bin is not None and index == 0:
+            data = self.glb_bin
+        else:
+            raise self._error(f"buffer {index} has no uri and there is no GLB binary chunk")
+        if len(data) < length:
+            raise self._error(f"buffer {index}: byteLength {length} but only {len(data)} bytes")
+        self._buffers[index] = data
+        return data
+
+    def _read_uri(self, uri: str, what: str) -> bytes:
+        if uri.startswith("data:"):
+            header, _, payload = uri.partition(",")
+            if not header.endswith(";base64"):
+                raise self._error(f"{what}: only base64 data: URIs are supported")
+            try:
+                return base64.b64decode(payload, validate=True)
+            except ValueError as exc:
+                raise self._error(f"{what}: bad base64 in data: URI ({exc})") from exc
+        if "://" in uri:
+            raise self._error(f"{what}: remote URI {uri!r} unsupported")
+        file = (self.path.parent / unquote(uri)).resolve()
+        if not file.is_file():
+            raise InputError(file, f"{what} file not found (referenced by {self.path})")
+        self._record(file)
+        return file.read_bytes()
+
+    # ---- materials and textures -------------------------------------------------------------
+
+    def _material(self, index: Any, referrer: str) -> int:
+        if index in self._materials:
+            return self._materials[index]
+        if index is None:
+            material = Material()  # glTF default material: base 1, metallic 1, roughness 1
+        else:
+            material = self._load_material(index, referrer)
+        self._materials[index] = len(self.scene.materials)
+        self.scene.materials.append(material)
+        return self._materials[index]
+
+    def _load_material(self, index: int, referrer: str) -> Material:
+        mat = self._item("materials", index, referrer)
+        label = f"material {index} ({mat.get('name', 'unnamed')})"
+        pbr = mat.get("pbrMetallicRoughness", {})
+        base = self._factor(pbr.get("baseColorFactor", [1, 1, 1, 1]), 4, f"{label} baseColorFactor")
+        metallic = self._factor([pbr.get("metallicFactor", 1.0)], 1, f"{label} metallicFactor")
+        roughness = self._factor([pbr.get("roughnessFactor", 1.0)], 1, f"{label} roughnessFactor")
+        emissive = self._factor(mat.get("emissiveFactor", [0, 0, 0]), 3, f"{label} emissiveFactor")
+        strength_ext = mat.get("extensions", {}).get("KHR_materials_emissive_strength", {})
+        strength = float(strength_ext.get("emissiveStrength", 1.0))
+        if not math.isfinite(strength) or strength < 0.0:
+            raise self._error(f"{label}: emissiveStrength {strength} must be finite and >= 0")
+        alpha_name = mat.get("alphaMode", "OPAQUE")
+        if alpha_name not in _ALPHA_MODES:
+            raise self._error(f"{label}: unknown alphaMode {alpha_name!r}")
+        cutoff = float(mat.get("alphaCutoff", 0.5))
+        if not math.isfinite(cutoff) or cutoff < 0.0:
+            raise self._error(f"{label}: alphaCutoff {cutoff} must be >= 0")
+        normal_info = mat.get("normalTexture")
+        normal_scale = float(normal_info.get("scale", 1.0)) if normal_info else 1.0
+        if not math.isfinite(normal_scale):
+            raise self._error(f"{label}: non-finite normalTexture scale")
+        return Material(
+            name=mat.get("name") or f"material{index}",
+            base_color=tuple(base),
+            base_color_texture=self._texture_ref(pbr.get("baseColorTexture"), True, label),
+            metallic=metallic[0],
+            roughness=roughness[0],
+            metallic_roughness_texture=self._texture_ref(
+                pbr.get("metallicRoughnessTexture"), False, label
+            ),
+            normal_texture=self._texture_ref(normal_info, False, label),
+            normal_scale=normal_scale,
+            emissive=tuple(e * strength for e in emissive),
+            emissive_texture=self._texture_ref(mat.get("emissiveTexture"), True, label),
+            alpha_mode=_ALPHA_MODES[alpha_name],
+            alpha_cutoff=cutoff,
+            double_sided=bool(mat.get("doubleSided", False)),
+        )
+
+    def _factor(self, value: Any, n: int, what: str) -> list[float]:
+        arr = self._vector(value, n, what)
+        # The schema bounds factors to [0, 1]; tolerate exporter round-off, reject the rest.
+        if np.any(arr < -1e-6) or np.any(arr > 1.0 + 1e-6):
+            raise self._error(f"{what} {value!r} outside [0, 1]")
+        return [float(x) for x in np.clip(arr, 0.0, 1.0)]
+
+    def _texture_ref(self, info: Any, srgb: bool, label: str) -> TextureRef | None:
+        if info is None:
+            return None
+        texcoord = info.get("texCoord", 0)
+        if texcoord != 0:
+            raise self._error(f"{label}: texCoord {texcoord} unsupported (TEXCOORD_0 only)")
+        index = info.get("index")
+        key = (index, srgb)
+        if key not in self._textures:
+            texture = self._load_texture(index, srgb, label)
+            self._textures[key] = len(self.scene.textures)
+            self.scene.textures.append(texture)
+        return TextureRef(index=self._textures[key], texcoord=0)
+
+    def _load_texture(self, index: Any, srgb: bool, label: str) -> Texture:
+        tex = self._item("textures", index, label)
+        if "source" not in tex:
+            raise self._error(f"texture {index}: no source image (or only an extension's)")
+        image_index = tex["source"]
+        image = self._item("images", image_index, f"texture {index}")
+        what = f"image {image_index}"
+        if "uri" in image:
+            uri = image["uri"]
+            data = self._read_uri(uri, what)
+            source = (
+                self.path
+                if uri.startswith("data:")
+                else (self.path.parent / unquote(uri)).resolve()
+            )
+        elif "bufferView" in image:
+            view_index = image["bufferView"]
+            view = self._item("bufferViews", view_index, what)
+            buf = self._buffer(view.get("buffer"), f"bufferView {view_index}")
+            start = int(view.get("byteOffset", 0))
+            end = start + int(view.get("byteLength", 0))
+            if start < 0 or end > len(buf):
+                raise self._error(f"{what}: bufferView {view_index} out of range of its buffer")
+            data = buf[start:end]
+            source = self.path
+        else:
+            raise self._error(f"{what}: neither uri nor bufferView")
+        wrap_s = wrap_t = 10497
+        if "sampler" in tex:
+            sampler = self._item("samplers", tex["sampler"], f"texture {index}")
+            wrap_s = sampler.get("wrapS", 10497)
+            wrap_t = sampler.get("wrapT", 10497)
+            if wrap_s not in _WRAP_MODES or wrap_t not in _WRAP_MODES:
+                raise self._error(f"sampler {tex['sampler']}: unknown wrap mode {wrap_s}/{wrap_t}")
+        name = tex.get("name") or image.get("name") or image.get("uri", f"texture{index}")
+        if str(name).startswith("data:"):
+            name = f"texture{index}"
+        return Texture(
+            name=str(name),
+            pixels=_decode_image(data, source, what),
+            srgb=srgb,
+            source=source,
+            wrap_s=wrap_s,
+            wrap_t=wrap_t,
+        )
+
+
+def _decode_image(data: bytes, source: Path, what: str) -> np.ndarray:
+    """PNG/JPEG bytes -> (H, W, 4) uint8, top row first (pillow's order, glTF's too)."""
+    try:
+        with Image.open(BytesIO(data)) as img:
+            width, height = img.size
+            if width > MAX_TEXTURE_SIDE or height > MAX_TEXTURE_SIDE:
+                raise InputError(
+                    source,
+                    f"{what}: {width}x{height} texture exceeds "
+                    f"{MAX_TEXTURE_SIDE}x{MAX_TEXTURE_SIDE}",
+                )
+            if img.format not in ("PNG", "JPEG"):
+                raise InputError(source, f"{what}: image format {img.format} unsupported")
+            if img.mode.startswith("I;16") or img.mode == "I":
+                # 16-bit greyscale PNG: pillow's convert() would clip, so rescale ourselves.
+                grey = (np.asarray(img, dtype=np.uint32) >> 8).astype(np.uint8)
+                rgba = np.empty((*grey.shape, 4), dtype=np.uint8)
+                rgba[..., :3] = grey[..., None]
+                rgba[..., 3] = 255
+                return rgba
+            return np.ascontiguousarray(np.asarray(img.convert("RGBA"), dtype=np.uint8))
+    except InputError:
+        raise
+    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as exc:
+        raise InputError(source, f"{what}: cannot decode image ({exc})") from exc
+
+
+def _quat_to_matrix(q: np.ndarray, loader: _Loader, node: int) -> np.ndarray:
+    """Unit quaternion (x, y, z, w), glTF's order, to a 3x3 rotation matrix."""
+    norm = float(np.linalg.norm(q))
+    if norm < 1e-8:
+        raise loader._error(f"node {node}: zero rotation quaternion")
+    x, y, z, w = q / norm
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def smooth_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals; vertices on no (non-degenerate) triangle get +Z."""
+    p = positions.astype(np.float64)
+    tri = indices.astype(np.int64)
+    face = np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]])  # |face| = 2 area
+    acc = np.zeros_like(p)
+    for k in range(3):
+        np.add.at(acc, tri[:, k], face)
+    length = np.linalg.norm(acc, axis=1, keepdims=True)
+    normals = np.where(length > 0.0, acc / np.where(length > 0.0, length, 1.0), [0.0, 0.0, 1.0])
+    return normals.astype(np.float32)

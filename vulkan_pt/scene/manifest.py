@@ -1,0 +1,122 @@
+"""Scene manifests: the JSON files in ``scenes/`` naming a glTF, an env map and render settings."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from vulkan_pt.errors import InputError
+
+MAX_IMAGE_SIDE = 16384
+
+# key -> (accepted JSON types, default); "name" and "gltf" have no default: they are required.
+_SCHEMA: dict[str, tuple[tuple[type, ...], Any]] = {
+    "name": ((str,), None),
+    "gltf": ((str,), None),
+    "env": ((str, type(None)), None),
+    "env_scale": ((int, float), 1.0),
+    "env_rotation_deg": ((int, float), 0.0),
+    "width": ((int,), 64),
+    "height": ((int,), 64),
+    "spp": ((int,), 256),
+    "max_bounces": ((int,), 8),
+    "directional_lights": ((bool, type(None)), None),
+    "tests": ((list,), []),
+    "description": ((str,), ""),
+}
+_REQUIRED = ("name", "gltf")
+
+
+@dataclass
+class Manifest:
+    """A validated manifest; ``gltf`` and ``env`` are resolved against the manifest's folder."""
+
+    path: Path  # the manifest file itself
+    name: str
+    gltf: Path
+    env: Path | None = None
+    env_scale: float = 1.0
+    env_rotation_deg: float = 0.0
+    width: int = 64
+    height: int = 64
+    spp: int = 256
+    max_bounces: int = 8
+    directional_lights: bool | None = None  # None: the default rule (on only without env NEE)
+    tests: list[str] = field(default_factory=list)
+    description: str = ""
+
+
+def load_manifest(path: Path) -> Manifest:
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "manifest not found")
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise InputError(path, f"malformed JSON: not UTF-8 ({exc})") from exc
+    except json.JSONDecodeError as exc:
+        raise InputError(
+            path, f"malformed JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from exc
+    if not isinstance(raw, dict):
+        raise InputError(path, "a manifest must be a JSON object")
+
+    unknown = sorted(set(raw) - set(_SCHEMA))
+    if unknown:
+        raise InputError(
+            path, f"unknown key(s) {', '.join(unknown)}; allowed: {', '.join(_SCHEMA)}"
+        )
+    missing = [k for k in _REQUIRED if k not in raw]
+    if missing:
+        raise InputError(path, f"missing required key(s): {', '.join(missing)}")
+
+    values: dict[str, Any] = {}
+    for key, (types, default) in _SCHEMA.items():
+        value = raw.get(key, default)
+        # bool is an int subclass in Python; JSON true must not pass as a number.
+        if not isinstance(value, types) or (isinstance(value, bool) and bool not in types):
+            names = " or ".join("null" if t is type(None) else t.__name__ for t in types)
+            raise InputError(path, f"{key!r} must be {names}, got {value!r}")
+        values[key] = value
+
+    for key in ("width", "height"):
+        if not 1 <= values[key] <= MAX_IMAGE_SIDE:
+            raise InputError(path, f"{key!r} {values[key]} must be in [1, {MAX_IMAGE_SIDE}]")
+    if values["spp"] < 1:
+        raise InputError(path, f"'spp' {values['spp']} must be >= 1")
+    if values["max_bounces"] < 0:
+        raise InputError(path, f"'max_bounces' {values['max_bounces']} must be >= 0")
+    if not (math.isfinite(values["env_scale"]) and values["env_scale"] >= 0.0):
+        raise InputError(path, f"'env_scale' {values['env_scale']} must be finite and >= 0")
+    if not math.isfinite(values["env_rotation_deg"]):
+        raise InputError(path, "'env_rotation_deg' must be finite")
+    if not all(isinstance(t, str) for t in values["tests"]):
+        raise InputError(path, "'tests' must be a list of strings")
+
+    gltf = _resolve(path, values["gltf"], "gltf")
+    env = _resolve(path, values["env"], "env") if values["env"] is not None else None
+    return Manifest(
+        path=path,
+        name=values["name"],
+        gltf=gltf,
+        env=env,
+        env_scale=float(values["env_scale"]),
+        env_rotation_deg=float(values["env_rotation_deg"]),
+        width=values["width"],
+        height=values["height"],
+        spp=values["spp"],
+        max_bounces=values["max_bounces"],
+        directional_lights=values["directional_lights"],
+        tests=list(values["tests"]),
+        description=values["description"],
+    )
+
+
+def _resolve(manifest: Path, relative: str, key: str) -> Path:
+    target = (manifest.parent / relative).resolve()
+    if not target.is_file():
+        raise InputError(target, f"file not found ({key!r} of manifest {manifest})")
+    return target

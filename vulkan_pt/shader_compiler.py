@@ -1,0 +1,119 @@
+"""GLSL -> SPIR-V with glslangValidator, cached on disk by a hash of the sources.
+
+The shader directory is a parameter: tests compile deliberately broken copies, and users may
+point it at their own. The cache key covers the stage file, every file it includes (recursively,
+as glslang resolves them), the compiler version and its flags, so editing any include
+recompiles exactly what depends on it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import shutil
+import subprocess
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from vulkan_pt.errors import InputError
+
+DEFAULT_SHADER_DIR = Path(__file__).resolve().parent / "shaders"
+TARGET_FLAGS = ("--target-env", "vulkan1.3")
+STAGES = {
+    "raygen": "reference_view.rgen",
+    "miss": "miss.rmiss",
+    "shadow_miss": "shadow_miss.rmiss",
+    "closest_hit": "closesthit.rchit",
+    "any_hit": "anyhit.rahit",
+}
+_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
+
+
+def cache_dir() -> Path:
+    root = Path(os.environ.get("VPT_CACHE_DIR", Path.home() / ".cache" / "vpt"))
+    return root / "spirv"
+
+
+@lru_cache(maxsize=1)
+def glslang_version() -> str:
+    exe = shutil.which("glslangValidator")
+    if exe is None:
+        raise InputError(None, "glslangValidator not found (install glslang-tools: make setup)")
+    out = subprocess.run([exe, "--version"], capture_output=True, text=True, check=False)
+    return out.stdout.strip()
+
+
+def _source_closure(path: Path, seen: dict[Path, bytes]) -> None:
+    """Every file `path` includes, relative to the including file (glslang's rule)."""
+    path = path.resolve()
+    if path in seen:
+        return
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise InputError(path, f"cannot read shader source: {e.strerror}") from None
+    seen[path] = data
+    for name in _INCLUDE.findall(data.decode("utf-8", errors="replace")):
+        _source_closure(path.parent / name, seen)
+
+
+def source_hash(stage_file: Path) -> str:
+    seen: dict[Path, bytes] = {}
+    _source_closure(stage_file, seen)
+    h = hashlib.sha256()
+    h.update(glslang_version().encode())
+    h.update(" ".join(TARGET_FLAGS).encode())
+    root = stage_file.resolve().parent
+    for p in sorted(seen):
+        h.update(os.path.relpath(p, root).encode())
+        h.update(hashlib.sha256(seen[p]).digest())
+    return h.hexdigest()
+
+
+def compile_glsl(stage_file: Path, defines: dict[str, str] | None = None) -> bytes:
+    """Compiles one stage (or compute kernel) to SPIR-V, from the cache when unchanged."""
+    stage_file = Path(stage_file)
+    defines = defines or {}
+    key = source_hash(stage_file)
+    if defines:
+        key = hashlib.sha256((key + repr(sorted(defines.items()))).encode()).hexdigest()
+    out = cache_dir() / f"{stage_file.name}.{key[:32]}.spv"
+    if out.exists():
+        return out.read_bytes()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(f".{os.getpid()}.tmp")
+    cmd = ["glslangValidator", *TARGET_FLAGS, "-o", str(tmp)]
+    cmd += [f"-D{k}={v}" for k, v in sorted(defines.items())]
+    cmd.append(str(stage_file))
+    res = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if res.returncode != 0:
+        tmp.unlink(missing_ok=True)
+        log = "\n".join(line for line in (res.stdout + res.stderr).splitlines() if line.strip())
+        raise InputError(stage_file, f"shader compilation failed:\n{log}")
+    tmp.replace(out)
+    return out.read_bytes()
+
+
+@dataclass(frozen=True)
+class ShaderSet:
+    raygen: bytes
+    miss: bytes
+    shadow_miss: bytes
+    closest_hit: bytes
+    any_hit: bytes
+    directory: Path
+
+
+def compile_shader_set(shader_dir: Path | None = None) -> ShaderSet:
+    directory = Path(shader_dir) if shader_dir is not None else DEFAULT_SHADER_DIR
+    if not directory.is_dir():
+        raise InputError(directory, "shader directory does not exist")
+    blobs = {}
+    for stage, name in STAGES.items():
+        f = directory / name
+        if not f.exists():
+            raise InputError(f, f"missing {stage} shader in the shader directory")
+        blobs[stage] = compile_glsl(f)
+    return ShaderSet(directory=directory.resolve(), **blobs)

@@ -1,0 +1,185 @@
+// Descriptor sets, push constants, specialization constants and payloads of the reference-view
+// pipeline. Set 0 global, set 1 bindless textures, set 2 render targets, set 3 push descriptor.
+#ifndef VPT_BINDINGS_GLSL
+#define VPT_BINDINGS_GLSL
+
+#extension GL_EXT_ray_tracing : require
+#extension GL_EXT_buffer_reference : require
+#extension GL_EXT_nonuniform_qualifier : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+
+// ---- specialization constants: leave out what the scene does not need ------------------------
+layout(constant_id = 0) const bool HAS_ENV = false;       // environment map present
+layout(constant_id = 1) const bool ENV_NEE = false;       // env importance sampling (+ MIS)
+layout(constant_id = 2) const bool HAS_LIGHTS = false;    // directional lights in the light loop
+layout(constant_id = 3) const bool HAS_TEXTURES = false;  // any texture fetch at all
+layout(constant_id = 4) const bool HAS_ALPHA = false;     // MASK / BLEND geometry (any-hit)
+layout(constant_id = 5) const bool USE_PCG = false;       // PCG sampler instead of Sobol
+
+// ---- push constants ------------------------------------------------------------------------------
+layout(push_constant) uniform PushConstants {
+  uint sample_count;  // samples already in the accumulation (0: overwrite)
+  uint frame_seed;    // advances every frame, never reset
+  uint seed_key;      // hash of the render's --seed
+  uint max_bounces;
+  float max_clamp;    // firefly clamp on a sample's max channel; 0 disables
+  uint pad0;
+  uint pad1;
+  uint pad2;
+} pc;
+
+// ---- set 0: global -------------------------------------------------------------------------------
+layout(set = 0, binding = 0) uniform Globals {
+  mat4 camera_to_world;
+  mat4 inv_proj;
+  vec4 env_params;  // cos(rotation), sin(rotation), scale, unused
+  uvec4 counts;     // env width, env height, light count, texture count
+} globals;
+
+struct DirectionalLight {
+  vec4 direction;   // xyz: unit propagation direction
+  vec4 irradiance;  // rgb
+};
+layout(set = 0, binding = 1, std430) readonly buffer Lights { DirectionalLight lights[]; };
+
+struct Material {
+  vec4 base_color;
+  vec3 emissive;
+  float metallic;
+  float roughness;
+  float normal_scale;
+  float alpha_cutoff;
+  uint alpha_mode;  // 0 opaque, 1 mask, 2 blend
+  int base_color_tex;
+  int metallic_roughness_tex;
+  int normal_tex;
+  int emissive_tex;
+  uint double_sided;
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+layout(set = 0, binding = 2, std430) readonly buffer Materials { Material materials[]; };
+
+struct InstanceInfo {
+  uint geometry;  // index into geometries
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+layout(set = 0, binding = 3, std430) readonly buffer Instances { InstanceInfo instances[]; };
+
+layout(set = 0, binding = 4) uniform accelerationStructureEXT tlas;
+
+// Vertex layout: 12 floats (position 3, normal 3, uv 2, tangent 4).
+const uint VERTEX_FLOATS = 12u;
+layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer FloatBuffer {
+  float v[];
+};
+layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer UintBuffer {
+  uint v[];
+};
+struct GeometryInfo {
+  uint64_t vertices;  // FloatBuffer address
+  uint64_t indices;   // UintBuffer address
+  uint material;
+  uint vertex_count;
+  uint pad0;
+  uint pad1;
+};
+layout(set = 0, binding = 5, std430) readonly buffer Geometries { GeometryInfo geometries[]; };
+
+struct EnvAliasEntry {
+  float q;
+  uint alias;
+  float pmf;
+};
+layout(set = 0, binding = 6, std430) readonly buffer EnvAlias { EnvAliasEntry env_alias[]; };
+layout(set = 0, binding = 7, std430) readonly buffer EnvRadiance { float env_rgb[]; };
+layout(set = 0, binding = 8, std430) readonly buffer BlueNoise { uint blue_noise[]; };
+
+// ---- set 1: bindless textures ---------------------------------------------------------------------
+layout(set = 1, binding = 0) uniform sampler2D textures[];
+
+// ---- set 2: render targets (the denoised image, uploaded by the host denoiser) ----------------
+layout(set = 2, binding = 0, rgba32f) uniform image2D denoised_image;
+
+// ---- set 3: push descriptor, updated per pass ---------------------------------------------------------
+layout(set = 3, binding = 0, rgba32f) uniform image2D accumulation;  // a: invalid-sample count
+layout(set = 3, binding = 1, rgba32f) uniform image2D albedo_aux;
+layout(set = 3, binding = 2, rgba32f) uniform image2D normal_aux;
+layout(set = 3, binding = 3, std430) readonly buffer Sobol { uint sobol_v[]; };
+layout(set = 3, binding = 4, std430) buffer Stats {
+  uint rays;
+  uint nan_samples;
+  uint inf_samples;
+  uint negative_samples;
+  uint paths;
+} stats;
+
+// ---- payloads -------------------------------------------------------------------------------------
+struct PathPayload {
+  vec3 radiance;   // out: emission + NEE at this vertex, not yet times the path throughput
+  float pdf;       // in: combined BRDF pdf of the ray being traced (< 0: no MIS, e.g. camera ray)
+                   // out: combined BRDF pdf of the sampled continuation
+  vec3 weight;     // out: f cos / pdf of the continuation
+  uint terminate;  // out: 1 when the path ends here (miss, back face, last vertex, rejected)
+  vec3 origin;     // out: continuation ray
+  uint depth;      // in: vertex index (0 = camera ray's hit)
+  vec3 direction;
+  uint shadow_rays;  // out: shadow rays traced at this vertex
+  vec3 albedo;     // out (depth 0): aux albedo
+  float pad0;
+  vec3 normal;     // out (depth 0): aux shading normal
+  float pad1;
+};
+
+struct ShadowPayload {
+  uint visible;
+};
+
+const float T_MIN = 0.0;  // offset_ray moves the origin off the surface instead
+const float T_MAX = 1e30;
+
+// Accessors the shared includes expect.
+#define SOBOL_V(i) sobol_v[(i)]
+#define BLUE_NOISE(i) blue_noise[(i)]
+#define ENV_RADIANCE(i) vec3(env_rgb[3u * (i)], env_rgb[3u * (i) + 1u], env_rgb[3u * (i) + 2u])
+#define ENV_ALIAS_Q(i) env_alias[(i)].q
+#define ENV_ALIAS_IDX(i) env_alias[(i)].alias
+#define ENV_PMF(i) env_alias[(i)].pmf
+
+#include "random.glsl"
+#include "env.glsl"
+
+// This pixel's random number of dimension `dim` for the current sample.
+float rand_dim(uint dim) {
+  return rand_pt(dim, pc.sample_count, gl_LaunchIDEXT.xy, pc.frame_seed, pc.seed_key, USE_PCG);
+}
+uint rand_dim_u32(uint dim) {
+  return rand_u32(dim, pc.sample_count, gl_LaunchIDEXT.xy, pc.frame_seed, pc.seed_key, USE_PCG);
+}
+
+EnvInfo env_info() {
+  EnvInfo e;
+  e.width = globals.counts.x;
+  e.height = globals.counts.y;
+  e.cos_rot = globals.env_params.x;
+  e.sin_rot = globals.env_params.y;
+  e.scale = globals.env_params.z;
+  return e;
+}
+
+// Dimensions: 0-1 pixel jitter, then 8 per vertex.
+const uint DIMS_PER_VERTEX = 8u;
+uint vertex_dim(uint depth, uint k) { return 2u + DIMS_PER_VERTEX * depth + k; }
+const uint DIM_LOBE = 0u;
+const uint DIM_BRDF_U0 = 1u;
+const uint DIM_BRDF_U1 = 2u;
+const uint DIM_RR = 3u;
+const uint DIM_ENV_INDEX = 4u;
+const uint DIM_ENV_COIN = 5u;
+const uint DIM_ENV_U = 6u;
+const uint DIM_ENV_V = 7u;
+
+#endif

@@ -1,0 +1,153 @@
+// Hit-point reconstruction (vertex fetch through buffer references, interpolation, object to
+// world), material lookup with textures, the shading-normal rule and the ray-origin offset.
+#ifndef VPT_SURFACE_GLSL
+#define VPT_SURFACE_GLSL
+
+#include "bindings.glsl"
+
+struct Vertex {
+  vec3 position;
+  vec3 normal;
+  vec2 uv;
+  vec4 tangent;
+};
+
+Vertex fetch_vertex(FloatBuffer vb, uint i) {
+  uint o = i * VERTEX_FLOATS;
+  Vertex v;
+  v.position = vec3(vb.v[o], vb.v[o + 1u], vb.v[o + 2u]);
+  v.normal = vec3(vb.v[o + 3u], vb.v[o + 4u], vb.v[o + 5u]);
+  v.uv = vec2(vb.v[o + 6u], vb.v[o + 7u]);
+  v.tangent = vec4(vb.v[o + 8u], vb.v[o + 9u], vb.v[o + 10u], vb.v[o + 11u]);
+  return v;
+}
+
+struct Triangle {
+  Vertex v0, v1, v2;
+  uint material;
+};
+
+Triangle fetch_triangle(uint instance_custom_index, uint primitive) {
+  GeometryInfo g = geometries[instances[instance_custom_index].geometry];
+  UintBuffer ib = UintBuffer(g.indices);
+  FloatBuffer vb = FloatBuffer(g.vertices);
+  Triangle t;
+  t.v0 = fetch_vertex(vb, ib.v[3u * primitive]);
+  t.v1 = fetch_vertex(vb, ib.v[3u * primitive + 1u]);
+  t.v2 = fetch_vertex(vb, ib.v[3u * primitive + 2u]);
+  t.material = g.material;
+  return t;
+}
+
+vec2 interpolate_uv(Triangle t, vec3 b) { return b.x * t.v0.uv + b.y * t.v1.uv + b.z * t.v2.uv; }
+
+vec4 sample_texture(int index, vec2 uv) {
+  return textureLod(textures[nonuniformEXT(index)], uv, 0.0);  // LOD 0, as Mitsuba
+}
+
+float material_alpha(Material m, vec2 uv) {
+  float a = m.base_color.a;
+  if (HAS_TEXTURES && m.base_color_tex >= 0) a *= sample_texture(m.base_color_tex, uv).a;
+  return a;
+}
+
+// glTF alpha: MASK keeps alpha >= cutoff; BLEND keeps the surface with probability alpha.
+bool alpha_passes(Material m, vec2 uv, float u) {
+  float a = material_alpha(m, uv);
+  if (m.alpha_mode == 1u) return a >= m.alpha_cutoff;
+  if (m.alpha_mode == 2u) return u < a;
+  return true;
+}
+
+// The shading normal may not point below the geometric surface, nor away from the viewer
+// (docs/conventions.md "Shading normal"). ng faces v.
+vec3 ensure_normal_consistency(vec3 ns, vec3 ng, vec3 v) {
+  float d = dot(ns, ng);
+  if (d < 0.0) ns = ns - 2.0 * d * ng;
+  float c = dot(v, ns);
+  if (c < 1e-3) ns = normalize(ns + (1e-3 - c) * v);
+  return ns;
+}
+
+// Wächter & Binder, "A Fast and Robust Method for Avoiding Self-Intersection" (Ray Tracing
+// Gems, ch. 6): move p along n by a few ulps, scaled with the magnitude of p.
+vec3 offset_ray(vec3 p, vec3 n) {
+  const float origin = 1.0 / 32.0;
+  const float float_scale = 1.0 / 65536.0;
+  const float int_scale = 256.0;
+  ivec3 of_i = ivec3(int_scale * n);
+  vec3 p_i = vec3(intBitsToFloat(floatBitsToInt(p.x) + ((p.x < 0.0) ? -of_i.x : of_i.x)),
+                  intBitsToFloat(floatBitsToInt(p.y) + ((p.y < 0.0) ? -of_i.y : of_i.y)),
+                  intBitsToFloat(floatBitsToInt(p.z) + ((p.z < 0.0) ? -of_i.z : of_i.z)));
+  return vec3(abs(p.x) < origin ? p.x + float_scale * n.x : p_i.x,
+              abs(p.y) < origin ? p.y + float_scale * n.y : p_i.y,
+              abs(p.z) < origin ? p.z + float_scale * n.z : p_i.z);
+}
+
+struct Surface {
+  vec3 position;
+  vec3 ng;        // geometric normal, facing the incoming ray when the side is shaded
+  vec3 ns;        // shading normal after ensure_normal_consistency
+  vec2 uv;
+  bool front;     // the ray arrived on the front (counter-clockwise) side
+  Material material;
+  vec3 base_color;
+  float metallic;
+  float roughness;
+  vec3 emission;
+};
+
+// Builds the shading point. ObjectToWorld and WorldToObject are the hit instance's matrices.
+Surface make_surface(Triangle t, vec3 bary, mat4x3 object_to_world, mat4x3 world_to_object,
+                     vec3 ray_dir) {
+  Surface s;
+  s.material = materials[t.material];
+  vec3 p_obj = bary.x * t.v0.position + bary.y * t.v1.position + bary.z * t.v2.position;
+  s.position = object_to_world * vec4(p_obj, 1.0);
+  // Normals transform by the inverse transpose: n^T * WorldToObject. This keeps the outward
+  // side of mirrored (negative-determinant) instances, as glTF's winding rule asks.
+  mat3 normal_matrix = transpose(mat3(world_to_object));
+  vec3 ng_obj = cross(t.v1.position - t.v0.position, t.v2.position - t.v0.position);
+  s.ng = normalize(normal_matrix * ng_obj);
+  vec3 n_obj = bary.x * t.v0.normal + bary.y * t.v1.normal + bary.z * t.v2.normal;
+  vec3 n = normalize(normal_matrix * n_obj);
+  s.uv = interpolate_uv(t, bary);
+  vec3 v = -ray_dir;
+  s.front = dot(v, s.ng) > 0.0;
+  // Double-sided back faces negate the front's (normal-mapped) shading normal, as Mitsuba's
+  // twosided adapter does by evaluating the front BSDF with mirrored directions.
+  float side = s.front ? 1.0 : -1.0;
+  s.ng *= side;
+
+  Material m = s.material;
+  s.base_color = m.base_color.rgb;
+  s.metallic = m.metallic;
+  s.roughness = m.roughness;
+  s.emission = m.emissive;
+  if (HAS_TEXTURES) {
+    if (m.base_color_tex >= 0) s.base_color *= sample_texture(m.base_color_tex, s.uv).rgb;
+    if (m.metallic_roughness_tex >= 0) {
+      vec4 mr = sample_texture(m.metallic_roughness_tex, s.uv);
+      s.roughness *= mr.g;
+      s.metallic *= mr.b;
+    }
+    if (m.emissive_tex >= 0) s.emission *= sample_texture(m.emissive_tex, s.uv).rgb;
+    if (m.normal_tex >= 0) {
+      vec4 t4 = bary.x * t.v0.tangent + bary.y * t.v1.tangent + bary.z * t.v2.tangent;
+      vec3 tw = mat3(object_to_world) * t4.xyz;
+      tw = tw - dot(tw, n) * n;  // Gram-Schmidt against the (flipped) normal
+      if (dot(tw, tw) > 1e-20) {
+        tw = normalize(tw);
+        float sign_w = t4.w < 0.0 ? -1.0 : 1.0;
+        vec3 bw = sign_w * cross(n, tw);
+        vec3 ts = sample_texture(m.normal_tex, s.uv).xyz * 2.0 - 1.0;
+        ts.xy *= m.normal_scale;
+        n = normalize(tw * ts.x + bw * ts.y + n * ts.z);
+      }
+    }
+  }
+  s.ns = ensure_normal_consistency(n * side, s.ng, v);
+  return s;
+}
+
+#endif
