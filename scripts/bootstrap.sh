@@ -43,8 +43,4 @@ fi
 # Build deps installed up front so the editable install can run without build isolation
 # (faster rebuilds, and the build dir persists).
 "$venv/bin/python" -m pip install -q "scikit-build-core>=0.10" "nanobind>=2.0"
-stamp="$venv/.vpt-installed"
-if [ ! -f "$stamp" ] || [ "$here/pyproject.toml" -nt "$stamp" ]; then
-  "$venv/bin/python" -m pip install -q --no-build-isolation -e "$here[dev]"
-  touch "$stamp"
-fi
+# The editable install of the project itself is the Makefile's job (it rebuilds on C++ changes).

@@ -29,6 +29,7 @@ class PassOptions:
     device: str = "lavapipe"
     shader_dir: Path | None = None
     validation: bool = False  # VK_LAYER_KHRONOS_validation with an error-counting messenger
+    accumulate: bool = True  # False: per-frame mode (each frame stores only its own sample)
 
 
 @dataclass
@@ -156,6 +157,7 @@ class Renderer:
             core.SamplerKind.PCG if self.options.sampler == "pcg" else core.SamplerKind.SOBOL
         )
         ps.seed = settings.seed
+        ps.accumulate = self.options.accumulate
         self._pass.settings = ps
         lights = gpu_scene.pack_lights(self.scene) if self.directional_lights else np.zeros(0)
         self._pass.set_lights(np.ascontiguousarray(lights, dtype=np.float32))

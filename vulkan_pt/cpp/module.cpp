@@ -93,7 +93,8 @@ NB_MODULE(_core, m) {
       .def_rw("env_sampling", &vpt::PassSettings::env_sampling)
       .def_rw("directional_lights", &vpt::PassSettings::directional_lights)
       .def_rw("sampler", &vpt::PassSettings::sampler)
-      .def_rw("seed", &vpt::PassSettings::seed);
+      .def_rw("seed", &vpt::PassSettings::seed)
+      .def_rw("accumulate", &vpt::PassSettings::accumulate);
 
   nb::class_<vpt::ReferenceViewPass>(m, "ReferenceViewPass")
       .def(nb::new_([](std::shared_ptr<rhi::Context> ctx, nb::bytes raygen, nb::bytes miss,

@@ -23,7 +23,8 @@ constexpr double kPi = 3.14159265358979323846;
 struct PushConstants {
   uint32_t sample_count, frame_seed, seed_key, max_bounces;
   float max_clamp;
-  uint32_t pad[3];
+  uint32_t flags;
+  uint32_t pad[2];
 };
 
 struct Globals {
@@ -83,7 +84,8 @@ void shader_barrier(VkCommandBuffer cmd) {
 bool PassSettings::operator==(const PassSettings& o) const {
   return width == o.width && height == o.height && max_bounces == o.max_bounces &&
          max_clamp == o.max_clamp && env_sampling == o.env_sampling &&
-         directional_lights == o.directional_lights && sampler == o.sampler && seed == o.seed;
+         directional_lights == o.directional_lights && sampler == o.sampler && seed == o.seed &&
+         accumulate == o.accumulate;
 }
 
 bool FrameInputs::operator==(const FrameInputs& o) const {
@@ -416,6 +418,7 @@ void ReferenceViewPass::record_frame(VkCommandBuffer cmd, uint32_t sample_count,
   pc.seed_key = hash_u32(s.seed ^ 0xA511E9B3u);
   pc.max_bounces = s.max_bounces;
   pc.max_clamp = s.max_clamp;
+  pc.flags = s.accumulate ? 0u : 1u;
   vkCmdPushConstants(cmd, layout_.handle(), kRtStages, 0, sizeof(pc), &pc);
   rhi::DescriptorWriter w3;
   w3.storage_image(0, accumulation_->view())

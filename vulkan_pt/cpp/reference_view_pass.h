@@ -28,6 +28,9 @@ struct PassSettings {
   bool directional_lights = false;  // resolved by the caller (seed: off while env sampling is on)
   SamplerKind sampler = SamplerKind::Sobol;
   uint32_t seed = 0;
+  // false: per-frame mode, each frame overwrites the image with its own sample (sample indices
+  // still advance); the accumulation test compares the running average against it.
+  bool accumulate = true;
   bool operator==(const PassSettings& o) const;
   bool operator!=(const PassSettings& o) const { return !(*this == o); }
 };

@@ -23,7 +23,7 @@ layout(push_constant) uniform PushConstants {
   uint seed_key;      // hash of the render's --seed
   uint max_bounces;
   float max_clamp;    // firefly clamp on a sample's max channel; 0 disables
-  uint pad0;
+  uint flags;         // bit 0: per-frame mode (store this frame's sample, do not average)
   uint pad1;
   uint pad2;
 } pc;
