@@ -77,3 +77,23 @@ def test_features_leave_out_what_the_scene_does_not_need(vk_context, cornell, de
     f = r.pipeline_info()["features"]
     assert f["HAS_ENV"] and f["ENV_NEE"] and f["HAS_TEXTURES"] and f["USE_PCG"]
     assert not f["HAS_LIGHTS"]  # directional lights default off while env sampling is on
+
+
+def test_denoiser_round_trip_through_the_render_target_set(vk_context, default_scene):
+    """The async OIDN denoiser reads back the accumulation and aux buffers, filters on a worker
+    thread and uploads into set 2; the raw accumulation is left untouched."""
+    from vulkan_pt.denoise import Denoiser
+
+    scene, manifest = default_scene
+    r = Renderer(scene, small_settings(manifest, 32, 32), PassOptions(), context=vk_context)
+    r.render(4)
+    raw = r.accumulation()
+    d = Denoiser(readback=lambda: (r.accumulation(), r.albedo(), r.normal()),
+                 upload=r.upload_denoised)
+    assert d.request()
+    d.wait()
+    out = r.denoised()
+    assert np.isfinite(out).all() and out.shape == raw.shape
+    np.testing.assert_array_equal(out, d.result)
+    np.testing.assert_array_equal(r.accumulation(), raw)
+    assert np.abs(out - raw).mean() > 0  # it did filter
