@@ -51,37 +51,6 @@ def pack_materials(materials: list[Material]) -> bytes:
     return out.tobytes()
 
 
-def uv_tangents(mesh: Mesh) -> np.ndarray:
-    """Per-vertex tangents from UV gradients, for meshes that carry none (glTF says to use
-    MikkTSpace then; scenes meant for normal-map validation ship their own)."""
-    p = mesh.positions.astype(np.float64)
-    n = mesh.normals.astype(np.float64)
-    idx = mesh.indices.astype(np.int64)
-    tangents = np.zeros_like(p)
-    bitangents = np.zeros_like(p)
-    if mesh.texcoords is not None:
-        uv = mesh.texcoords.astype(np.float64)
-        e1 = p[idx[:, 1]] - p[idx[:, 0]]
-        e2 = p[idx[:, 2]] - p[idx[:, 0]]
-        d1 = uv[idx[:, 1]] - uv[idx[:, 0]]
-        d2 = uv[idx[:, 2]] - uv[idx[:, 0]]
-        det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
-        r = np.where(np.abs(det) > 1e-20, 1.0 / np.where(det == 0, 1, det), 0.0)[:, None]
-        t = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * r
-        b = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * r
-        for k in range(3):
-            np.add.at(tangents, idx[:, k], t)
-            np.add.at(bitangents, idx[:, k], b)
-    tangents -= n * np.sum(tangents * n, axis=1, keepdims=True)
-    length = np.linalg.norm(tangents, axis=1, keepdims=True)
-    fallback = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    fallback -= n * np.sum(fallback * n, axis=1, keepdims=True)
-    tangents = np.where(length > 1e-12, tangents / np.maximum(length, 1e-30), fallback)
-    tangents /= np.linalg.norm(tangents, axis=1, keepdims=True)
-    sign = np.where(np.sum(np.cross(n, tangents) * bitangents, axis=1) < 0.0, -1.0, 1.0)
-    return np.concatenate([tangents, sign[:, None]], axis=1).astype(np.float32)
-
-
 def pack_vertices(mesh: Mesh) -> np.ndarray:
     n = len(mesh.positions)
     out = np.zeros((n, VERTEX_FLOATS), dtype=np.float32)
@@ -91,7 +60,10 @@ def pack_vertices(mesh: Mesh) -> np.ndarray:
     out[:, 3:6] = mesh.normals
     if mesh.texcoords is not None:
         out[:, 6:8] = mesh.texcoords
-    out[:, 8:12] = mesh.tangents if mesh.tangents is not None else uv_tangents(mesh)
+    if mesh.tangents is not None:
+        out[:, 8:12] = mesh.tangents
+    else:
+        out[:, 8:12] = (1.0, 0.0, 0.0, 1.0)  # never read: only normal-mapped meshes use them
     return out
 
 

@@ -135,7 +135,7 @@ class Renderer:
     # ---- per-frame inputs (changes reset the accumulation) -------------------------------
     def set_camera(self, camera: Camera) -> None:
         c2w, inv_proj = camera_matrices(camera, self.settings.width, self.settings.height)
-        self._pass.set_camera(c2w, inv_proj)
+        self._pass.set_camera(c2w, inv_proj, float(camera.znear))
 
     def set_environment_transform(self, rotation_deg: float, scale: float) -> None:
         self._pass.set_environment_transform(rotation_deg, scale)

@@ -163,10 +163,10 @@ NB_MODULE(_core, m) {
       .def("build", &vpt::ReferenceViewPass::build)
       .def(
           "set_camera",
-          [](vpt::ReferenceViewPass& p, CArray<float> c2w, CArray<float> inv_proj) {
-            p.set_camera(mat16(c2w), mat16(inv_proj));
+          [](vpt::ReferenceViewPass& p, CArray<float> c2w, CArray<float> inv_proj, float znear) {
+            p.set_camera(mat16(c2w), mat16(inv_proj), znear);
           },
-          "camera_to_world"_a, "inv_proj"_a)
+          "camera_to_world"_a, "inv_proj"_a, "znear"_a)
       .def("set_environment_transform", &vpt::ReferenceViewPass::set_environment_transform,
            "rotation_deg"_a, "scale"_a)
       .def(

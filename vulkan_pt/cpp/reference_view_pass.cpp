@@ -89,7 +89,7 @@ bool PassSettings::operator==(const PassSettings& o) const {
 }
 
 bool FrameInputs::operator==(const FrameInputs& o) const {
-  return camera_to_world == o.camera_to_world && inv_proj == o.inv_proj &&
+  return camera_to_world == o.camera_to_world && inv_proj == o.inv_proj && znear == o.znear &&
          env_rotation_deg == o.env_rotation_deg && env_scale == o.env_scale &&
          lights == o.lights && settings == o.settings;
 }
@@ -302,9 +302,10 @@ void ReferenceViewPass::build() {
 }
 
 void ReferenceViewPass::set_camera(const std::array<float, 16>& camera_to_world,
-                                   const std::array<float, 16>& inv_proj) {
+                                   const std::array<float, 16>& inv_proj, float znear) {
   next_.camera_to_world = camera_to_world;
   next_.inv_proj = inv_proj;
+  next_.znear = znear;
 }
 
 void ReferenceViewPass::set_environment_transform(float rotation_deg, float scale) {
@@ -402,6 +403,7 @@ void ReferenceViewPass::write_globals() {
   g.env_params[0] = float(std::cos(rot));
   g.env_params[1] = float(std::sin(rot));
   g.env_params[2] = next_.env_scale;
+  g.env_params[3] = next_.znear;
   g.counts[0] = env_width_;
   g.counts[1] = env_height_;
   g.counts[2] = static_cast<uint32_t>(next_.lights.size() / 8);

@@ -39,6 +39,7 @@ struct PassSettings {
 struct FrameInputs {
   std::array<float, 16> camera_to_world{};  // column-major, as GLSL mat4
   std::array<float, 16> inv_proj{};
+  float znear = 0.0f;
   float env_rotation_deg = 0.0f;
   float env_scale = 1.0f;
   std::vector<float> lights;  // 8 floats per light: direction xyz, 0, irradiance rgb, 0
@@ -86,7 +87,7 @@ class ReferenceViewPass {
 
   // ---- per-frame inputs ----
   void set_camera(const std::array<float, 16>& camera_to_world,
-                  const std::array<float, 16>& inv_proj);
+                  const std::array<float, 16>& inv_proj, float znear);
   void set_environment_transform(float rotation_deg, float scale);
   void set_lights(const std::vector<float>& lights);
   void set_settings(const PassSettings& s);

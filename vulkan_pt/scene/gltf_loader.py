@@ -33,6 +33,7 @@ from vulkan_pt.scene.model import (
     Texture,
     TextureRef,
 )
+from vulkan_pt.scene.tangents import uv_tangents
 
 SUPPORTED_EXTENSIONS = frozenset({"KHR_lights_punctual", "KHR_materials_emissive_strength"})
 MAX_TEXTURE_SIDE = 16384
@@ -382,13 +383,16 @@ class _Loader:
             normals = smooth_normals(positions, indices)
         texcoords = optional("TEXCOORD_0", 2)
         tangents = optional("TANGENT", 4)
+        material = self._material(prim.get("material"), label)
+        if tangents is None and self.scene.materials[material].normal_texture is not None:
+            tangents = uv_tangents(positions, normals, indices, texcoords)
         if prim.get("targets"):
             self._warn(f"{label}: morph targets ignored")
         return Mesh(
             name=name,
             positions=positions,
             indices=indices,
-            material=self._material(prim.get("material"), label),
+            material=material,
             normals=normals,
             texcoords=texcoords,
             tangents=tangents,

@@ -32,7 +32,7 @@ layout(push_constant) uniform PushConstants {
 layout(set = 0, binding = 0) uniform Globals {
   mat4 camera_to_world;
   mat4 inv_proj;
-  vec4 env_params;  // cos(rotation), sin(rotation), scale, unused
+  vec4 env_params;  // env cos(rotation), sin(rotation), scale; w: camera znear
   uvec4 counts;     // env width, env height, light count, texture count
 } globals;
 

@@ -138,7 +138,10 @@ Surface make_surface(Triangle t, vec3 bary, mat4x3 object_to_world, mat4x3 world
       tw = tw - dot(tw, n) * n;  // Gram-Schmidt against the (flipped) normal
       if (dot(tw, tw) > 1e-20) {
         tw = normalize(tw);
-        float sign_w = t4.w < 0.0 ? -1.0 : 1.0;
+        // The bitangent is the transformed object-space w * cross(n, t): under a mirroring
+        // instance (det < 0) the world-space cross product flips, so the sign follows det.
+        float det = determinant(mat3(object_to_world));
+        float sign_w = (t4.w < 0.0 ? -1.0 : 1.0) * (det < 0.0 ? -1.0 : 1.0);
         vec3 bw = sign_w * cross(n, tw);
         vec3 ts = sample_texture(m.normal_tex, s.uv).xyz * 2.0 - 1.0;
         ts.xy *= m.normal_scale;

@@ -1,0 +1,1 @@
+"""Mitsuba 3 ground truth for the Vulkan path tracer: glTF BRDF plugin, exporter, references."""

@@ -1,0 +1,108 @@
+"""`vpt export` and `vpt reference`: the Mitsuba side's two subcommands (wired by vulkan_pt.cli)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from vulkan_pt.errors import InputError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from vulkan_pt.cli import add_scene_options
+
+    exp = subparsers.add_parser(
+        "export",
+        help="export a scene to a Mitsuba 3 XML file (stock plugins, PLY, EXR)",
+        description=(
+            "Write SCENE as a Mitsuba 3 XML file with binary PLY meshes and EXR textures that "
+            "opens in stock Mitsuba. Stock Mitsuba has no glTF BRDF, so materials are "
+            "approximated with `principled` (the XML says so); the reference itself uses the "
+            "gltf_pbr plugin (vpt reference)."
+        ),
+    )
+    add_scene_options(exp)
+    exp.add_argument("-o", "--output", type=Path, required=True, help="output directory")
+    exp.set_defaults(handler=run_export)
+
+    ref = subparsers.add_parser(
+        "reference",
+        help="render a Mitsuba 3 ground-truth reference (K replicates, cached)",
+        description=(
+            "Render SCENE with Mitsuba 3 and the gltf_pbr plugin as K independent replicates: "
+            "the EXR holds the mean (RGB) and the variance of the mean (variance_of_mean.R/G/B)."
+            " Results are cached under $VPT_CACHE_DIR/reference (default ~/.cache/vpt)."
+        ),
+    )
+    add_scene_options(ref)
+    ref.add_argument(
+        "--spp", type=int, help="samples per pixel per replicate (default: manifest, else 64)"
+    )
+    ref.add_argument(
+        "--replicates", type=int, default=4, help="independent replicates K >= 2 (default 4)"
+    )
+    ref.add_argument("-o", "--output", type=Path, help="output EXR (mean + variance channels)")
+    ref.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
+    ref.add_argument("--json", type=Path, help="write spp, replicates, timings, NaN counts")
+    ref.set_defaults(handler=run_reference)
+
+
+def run_export(args: argparse.Namespace) -> int:
+    from reference.exporter import export_xml
+    from vulkan_pt.commands.common import resolve
+
+    loaded = resolve(args)
+    path = export_xml(loaded.scene, loaded.settings, args.output)
+    print(f"wrote {path}")
+    return 0
+
+
+def run_reference(args: argparse.Namespace) -> int:
+    from reference.ground_truth import render_reference
+    from vulkan_pt.commands.common import resolve
+
+    if args.replicates < 2:
+        raise InputError(None, f"--replicates {args.replicates}: need >= 2")
+    loaded = resolve(args, args.spp)
+    result = render_reference(
+        loaded.scene, loaded.settings, replicates=args.replicates, use_cache=not args.no_cache
+    )
+    summary = result.summary()
+    summary["scene"] = str(args.scene)
+    if args.output is not None:
+        _write_exr(args.output, result, loaded.scene)
+        summary["output"] = str(args.output)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    bad = sum(result.nonfinite_pixels)
+    print(
+        f"reference {args.scene}: {result.replicates} x {result.spp} spp, "
+        f"{'cache hit' if result.cache_hit else f'{sum(result.wall_times):.2f} s'}, "
+        f"{result.variant}, {bad} non-finite pixel(s)"
+    )
+    return 0
+
+
+def _write_exr(path: Path, result, scene) -> None:
+    from vulkan_pt.imageio import write_exr
+
+    header = {
+        "vpt_kind": "mitsuba-reference",
+        "vpt_scene": str(scene.source) if scene.source else "",
+        "vpt_variant": result.variant,
+        "vpt_mitsuba_version": result.mitsuba_version,
+        "vpt_spp_per_replicate": str(result.spp),
+        "vpt_replicates": str(result.replicates),
+        "vpt_seeds": ",".join(str(s) for s in result.seeds),
+        "vpt_settings": json.dumps(result.settings, sort_keys=True),
+        "vpt_cache_key": result.cache_key,
+        "vpt_nonfinite_pixels": ",".join(str(n) for n in result.nonfinite_pixels),
+    }
+    write_exr(
+        Path(path),
+        result.mean,
+        header=header,
+        extra_channels={"variance_of_mean": result.variance_of_mean},
+    )

@@ -1,0 +1,249 @@
+"""Reference renders: K independent Mitsuba replicates -> mean and variance of the mean, cached.
+
+Seeds: replicate k of a request with ``settings.seed = s`` renders with Mitsuba seed
+``(s * 1000003 + k) mod 2**32``. A replicate too large for one wavefront is rendered in passes;
+pass p > 0 uses the seed ``uint32(sha256("vpt-reference:{replicate seed}:{p}")[:4], little)``.
+Each replicate takes ``settings.spp`` samples per pixel, so the mean averages K * spp.
+
+Statistics are in linear radiance. ``variance_of_mean`` is the unbiased sample variance of the
+K replicate images divided by K, per pixel and channel. Pixels with a NaN / Inf channel or a
+negative channel are counted per replicate and reported; nothing is dropped or clamped (a NaN
+in a replicate makes that pixel's mean NaN, which downstream tests must see).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from reference.settings import RenderSettings
+from vulkan_pt.errors import InputError
+from vulkan_pt.scene.model import Scene
+
+SEED_STRIDE = 1_000_003
+MAX_SAMPLES_PER_PASS = 1 << 24  # lanes of one Mitsuba wavefront (memory, not speed)
+CACHE_FORMAT = "1"
+
+
+@dataclass
+class ReferenceResult:
+    mean: np.ndarray  # (H, W, 3) float64
+    variance_of_mean: np.ndarray  # (H, W, 3) float64
+    replicate_means: np.ndarray  # (K, H, W, 3) float32, each over spp samples
+    wall_times: list[float]  # seconds per replicate (as rendered, not as loaded from cache)
+    spp: int  # per replicate
+    replicates: int
+    variant: str
+    seeds: list[int]  # Mitsuba seed of each replicate's first pass
+    nonfinite_pixels: list[int]  # per replicate: pixels with a NaN or Inf channel
+    negative_pixels: list[int]  # per replicate: pixels with a negative channel
+    mitsuba_version: str
+    cache_key: str
+    cache_hit: bool = False
+    settings: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """Everything but the images, JSON-ready."""
+        d = asdict(self)
+        for key in ("mean", "variance_of_mean", "replicate_means"):
+            d.pop(key)
+        return d
+
+
+def replicate_seed(seed: int, k: int) -> int:
+    return (seed * SEED_STRIDE + k) % (1 << 32)
+
+
+def pass_seed(rep_seed: int, p: int) -> int:
+    if p == 0:
+        return rep_seed
+    digest = hashlib.sha256(f"vpt-reference:{rep_seed}:{p}".encode()).digest()
+    return int.from_bytes(digest[:4], "little")
+
+
+def default_cache_dir() -> Path:
+    root = os.environ.get("VPT_CACHE_DIR")
+    base = Path(root) if root else Path.home() / ".cache" / "vpt"
+    return base / "reference"
+
+
+# ---------------------------------------------------------------------- cache key
+
+
+def _hash_array(h, a: np.ndarray | None) -> None:
+    if a is None:
+        h.update(b"none")
+        return
+    a = np.ascontiguousarray(a)
+    h.update(f"{a.dtype.str}{a.shape}".encode())
+    h.update(a.tobytes())
+
+
+def _hash_scene(h, scene: Scene) -> None:
+    """The scene model itself: covers in-memory scenes, and loaders that post-process files."""
+    for mesh in scene.meshes:
+        h.update(f"mesh:{mesh.name}:{mesh.material}".encode())
+        for a in (mesh.positions, mesh.indices, mesh.normals, mesh.texcoords, mesh.tangents):
+            _hash_array(h, a)
+    for inst in scene.instances:
+        h.update(f"inst:{inst.mesh}".encode())
+        _hash_array(h, np.asarray(inst.to_world, dtype=np.float64))
+    for mat in scene.materials:
+        h.update(repr(asdict(mat)).encode())
+    for tex in scene.textures:
+        h.update(f"tex:{tex.srgb}:{tex.wrap_s}:{tex.wrap_t}".encode())
+        _hash_array(h, tex.pixels)
+    if scene.camera is not None:
+        h.update(f"cam:{scene.camera.yfov!r}:{scene.camera.znear!r}".encode())
+        _hash_array(h, np.asarray(scene.camera.to_world, dtype=np.float64))
+    for light in scene.lights:
+        h.update(f"light:{tuple(light.irradiance)!r}".encode())
+        _hash_array(h, np.asarray(light.direction, dtype=np.float64))
+    if scene.env is not None:
+        h.update(f"env:{scene.env.scale!r}:{scene.env.rotation_y_deg!r}".encode())
+        _hash_array(h, np.asarray(scene.env.pixels))
+    else:
+        h.update(b"env:none")
+
+
+def cache_key(scene: Scene, settings: RenderSettings, replicates: int, variant: str) -> str:
+    import mitsuba as mi
+
+    from reference.exporter import EXPORTER_VERSION
+
+    h = hashlib.sha256()
+    h.update(f"vpt-reference-cache:{CACHE_FORMAT}:exporter:{EXPORTER_VERSION}".encode())
+    h.update(f"mitsuba:{mi.__version__}:{variant}".encode())
+    h.update(json.dumps(settings.to_json(), sort_keys=True).encode())
+    h.update(f"replicates:{replicates}".encode())
+    for path in scene.files:
+        path = Path(path)
+        try:
+            content = path.read_bytes()
+        except OSError as exc:
+            raise InputError(path, f"cannot read scene file for the cache key ({exc})") from exc
+        h.update(f"file:{path.name}:{len(content)}".encode())
+        h.update(hashlib.sha256(content).digest())
+    _hash_scene(h, scene)
+    return h.hexdigest()
+
+
+# ---------------------------------------------------------------------- cache files
+
+
+def _load_cached(cache_dir: Path, key: str) -> ReferenceResult | None:
+    npz, meta = cache_dir / f"{key}.npz", cache_dir / f"{key}.json"
+    if not (npz.is_file() and meta.is_file()):
+        return None
+    try:
+        info = json.loads(meta.read_text())
+        with np.load(npz) as arrays:
+            images = {k: arrays[k] for k in ("mean", "variance_of_mean", "replicate_means")}
+        info["cache_hit"] = True
+        return ReferenceResult(**images, **info)
+    except (OSError, ValueError, KeyError, TypeError):
+        return None  # a torn or foreign file: render again and overwrite it
+
+
+def _store(cache_dir: Path, result: ReferenceResult) -> None:
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    key = result.cache_key
+    tmp_npz = cache_dir / f".{key}.{os.getpid()}.npz"
+    tmp_json = cache_dir / f".{key}.{os.getpid()}.json"
+    np.savez_compressed(
+        tmp_npz,
+        mean=result.mean,
+        variance_of_mean=result.variance_of_mean,
+        replicate_means=result.replicate_means,
+    )
+    info = result.summary()
+    info.pop("cache_hit")
+    tmp_json.write_text(json.dumps(info, indent=1, sort_keys=True))
+    # npz first, json last: a reader finds the json only once both are complete
+    os.replace(tmp_npz, cache_dir / f"{key}.npz")
+    os.replace(tmp_json, cache_dir / f"{key}.json")
+
+
+# ---------------------------------------------------------------------- rendering
+
+
+def _render_replicate(mi_scene, settings: RenderSettings, rep_seed: int) -> np.ndarray:
+    import mitsuba as mi
+
+    pixels = settings.width * settings.height
+    per_pass = max(1, min(settings.spp, MAX_SAMPLES_PER_PASS // pixels))
+    total = np.zeros((settings.height, settings.width, 3), dtype=np.float64)
+    done, p = 0, 0
+    while done < settings.spp:
+        n = min(per_pass, settings.spp - done)
+        image = mi.render(mi_scene, seed=pass_seed(rep_seed, p), spp=n)
+        total += np.asarray(image, dtype=np.float64)[..., :3] * n
+        done += n
+        p += 1
+    return total / settings.spp
+
+
+def render_reference(
+    scene: Scene,
+    settings: RenderSettings,
+    replicates: int = 4,
+    cache_dir: Path | None = None,
+    use_cache: bool = True,
+) -> ReferenceResult:
+    """Render (or load from the cache) K = ``replicates`` independent Mitsuba replicates."""
+    from reference.exporter import export_dict
+    from reference.mitsuba_env import init_mitsuba
+
+    if not isinstance(replicates, int) or replicates < 2:
+        raise InputError(None, f"replicates={replicates!r}: need >= 2 for a variance estimate")
+    settings.validate()
+    variant = init_mitsuba()
+    import mitsuba as mi
+
+    key = cache_key(scene, settings, replicates, variant)
+    cache_dir = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    if use_cache:
+        cached = _load_cached(cache_dir, key)
+        if cached is not None:
+            return cached
+
+    mi_scene = mi.load_dict(export_dict(scene, settings))
+    images, walls, seeds, nonfinite, negative = [], [], [], [], []
+    for k in range(replicates):
+        seed = replicate_seed(settings.seed, k)
+        start = time.perf_counter()
+        image = _render_replicate(mi_scene, settings, seed)
+        walls.append(time.perf_counter() - start)
+        seeds.append(seed)
+        nonfinite.append(int(np.count_nonzero(~np.isfinite(image).all(axis=-1))))
+        negative.append(int(np.count_nonzero((image < 0).any(axis=-1))))
+        images.append(image)
+    stack = np.stack(images)
+    with np.errstate(invalid="ignore"):  # NaN pixels stay NaN (counted above), silently
+        mean = stack.mean(axis=0)
+        variance_of_mean = stack.var(axis=0, ddof=1) / replicates
+    result = ReferenceResult(
+        mean=mean,
+        variance_of_mean=variance_of_mean,
+        replicate_means=stack.astype(np.float32),
+        wall_times=walls,
+        spp=settings.spp,
+        replicates=replicates,
+        variant=variant,
+        seeds=seeds,
+        nonfinite_pixels=nonfinite,
+        negative_pixels=negative,
+        mitsuba_version=mi.__version__,
+        cache_key=key,
+        cache_hit=False,
+        settings=settings.to_json(),
+    )
+    if use_cache:
+        _store(cache_dir, result)
+    return result

@@ -1,0 +1,43 @@
+"""init_mitsuba in fresh interpreters: the LLVM library path, the variant, the fallback."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from reference.mitsuba_env import LIBLLVM_19
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def run(code: str, env_drop: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k not in env_drop}
+    env["PYTHONPATH"] = str(REPO)
+    return subprocess.run(
+        [sys.executable, "-W", "always", "-c", code],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+        check=True,
+    )
+
+
+@pytest.mark.skipif(not LIBLLVM_19.exists(), reason="needs LLVM 19")
+def test_sets_libllvm_and_picks_llvm():
+    out = run(
+        "import os; from reference.mitsuba_env import init_mitsuba; v = init_mitsuba(); "
+        "print(v, os.environ['DRJIT_LIBLLVM_PATH'])",
+        env_drop=("DRJIT_LIBLLVM_PATH",),
+    )
+    assert out.stdout.split() == ["llvm_ad_rgb", str(LIBLLVM_19)]
+
+
+def test_unavailable_variant_falls_back_to_scalar_with_a_warning():
+    out = run("from reference.mitsuba_env import init_mitsuba; print(init_mitsuba('no_such'))")
+    assert out.stdout.strip() == "scalar_rgb"
+    assert "falling back" in out.stderr
