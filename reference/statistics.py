@@ -21,6 +21,10 @@ import numpy as np
 from scipy import stats
 
 VAR_FLOOR = 1e-20
+# Replicate spreads below float32 rounding of the mean are no noise to test against: such values
+# (a directly seen constant env, summed in different orders by two renderers) must agree
+# exactly, to a relative tolerance, instead of producing a huge t from a rounding-size variance.
+REL_NOISE_FLOOR = 1e-5
 
 
 @dataclass
@@ -68,7 +72,8 @@ def compare(
     if not np.all(np.isfinite(a[sel])) or not np.all(np.isfinite(b[sel])):
         return Verdict(False, math.inf, 0.0, math.inf, 0.0, math.inf, int(sel.sum()))
     diff_all = a - b
-    noisy_all = sel & (var > VAR_FLOOR)
+    scale = np.maximum(np.abs(a), np.abs(b))
+    noisy_all = sel & (var > VAR_FLOOR + (REL_NOISE_FLOOR * scale) ** 2)
     n = int(noisy_all.sum())
     t = np.abs(diff_all[noisy_all]) / np.sqrt(var[noisy_all])
     per_value = 1.0 - (1.0 - alpha) ** (1.0 / max(n, 1))
@@ -85,8 +90,9 @@ def compare(
         if d.size:
             z = float(d.sum() / math.sqrt(v.sum()))
             agg_z = z if abs(z) > abs(agg_z) else agg_z
-    exact = sel & ~(var > VAR_FLOOR)
-    worst_exact = float(np.abs(diff_all[exact]).max()) if exact.any() else 0.0
+    exact = sel & ~noisy_all
+    rel = np.abs(diff_all[exact]) / np.maximum(1.0, scale[exact])
+    worst_exact = float(rel.max()) if exact.any() else 0.0
     max_t = float(t.max()) if n else 0.0
     passed = max_t <= t_thr and abs(agg_z) <= z_thr and worst_exact <= exact_tol
     return Verdict(passed, max_t, t_thr, agg_z, z_thr, worst_exact, int(sel.sum()))

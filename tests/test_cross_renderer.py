@@ -1,0 +1,94 @@
+"""Vulkan pass vs Mitsuba on the Rosetta scenes and the Cornell box: both images agree within
+their replicate noise, and deliberately wrong mappings (env rotated by 90 degrees, a Gaussian
+pixel filter on the Mitsuba side) are detected by the same check.
+
+Check: reference.statistics.compare — per-pixel two-sample Student t with K - 1 = 7 degrees of
+freedom, Sidak-corrected over all pixels and channels, plus a per-channel aggregate z for small
+coherent bias; family-wise level 1e-3 per scene. Both sides use K = 8 independent replicates
+(distinct seeds); the firefly clamp is off. Seeds are fixed and never re-picked.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from reference.ground_truth import render_reference
+from reference.statistics import compare
+from vulkan_pt.renderer import PassOptions
+from vulkan_pt.replicates import render_replicates
+from vulkan_pt.scene import load_scene
+from vulkan_pt.scene.settings import RenderSettings
+
+SCENES = Path(__file__).resolve().parents[1] / "scenes"
+K = 8
+ALPHA = 1e-3
+VK_SPP = 16
+MI_SPP = 64
+CASES = {  # scene: (width, height)
+    "rosetta_env_onehot": (64, 32),
+    "rosetta_env_ramp": (64, 32),
+    "rosetta_card": (64, 48),
+    "cornell": (48, 48),
+}
+
+
+@pytest.fixture(scope="module")
+def vk_context():
+    from vulkan_pt import _core
+
+    return _core.Context("lavapipe", False)
+
+
+def settings_for(name: str, spp: int) -> tuple:
+    scene, manifest = load_scene(SCENES / f"{name}.json")
+    w, h = CASES[name]
+    s = RenderSettings(width=w, height=h, spp=spp, max_bounces=manifest.max_bounces,
+                       seed=11, directional_lights=manifest.directional_lights)
+    return scene, s
+
+
+def vulkan(name: str, ctx, env_rotation: float | None = None):
+    scene, s = settings_for(name, VK_SPP)
+    if env_rotation is not None:
+        scene.env.rotation_y_deg += env_rotation
+    return render_replicates(scene, s, K, PassOptions(max_clamp=0.0), context=ctx)
+
+
+def mitsuba(name: str, tmp_path: Path):
+    scene, s = settings_for(name, MI_SPP)
+    return render_reference(scene, s, replicates=K, cache_dir=tmp_path / "cache")
+
+
+def verdict(a, b):
+    return compare(a.mean, a.variance_of_mean, a.replicates, b.mean, b.variance_of_mean,
+                   b.replicates, alpha=ALPHA)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_vulkan_matches_mitsuba(name, vk_context, tmp_path):
+    v = verdict(vulkan(name, vk_context), mitsuba(name, tmp_path))
+    assert v.passed, str(v)
+
+
+@pytest.mark.parametrize("name", ["rosetta_env_ramp", "rosetta_env_onehot"])
+def test_env_rotated_by_90_degrees_is_detected(name, vk_context, tmp_path):
+    v = verdict(vulkan(name, vk_context, env_rotation=90.0), mitsuba(name, tmp_path))
+    assert not v.passed, str(v)
+
+
+def test_gaussian_pixel_filter_is_detected(vk_context, tmp_path, monkeypatch):
+    import reference.exporter as exporter
+
+    original = exporter._sensor_dict
+
+    def gaussian_sensor(scene, settings):
+        d = original(scene, settings)
+        d["film"]["rfilter"] = {"type": "gaussian"}
+        return d
+
+    monkeypatch.setattr(exporter, "_sensor_dict", gaussian_sensor)
+    name = "rosetta_card"
+    v = verdict(vulkan(name, vk_context), mitsuba(name, tmp_path))
+    assert not v.passed, str(v)
