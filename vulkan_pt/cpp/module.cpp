@@ -46,6 +46,14 @@ std::array<float, 16> mat16(const CArray<float>& a) {
   return m;
 }
 
+// Binds one of the pass's image read-backs as a (H, W, 4) float32 numpy array.
+auto image_reader(std::vector<float> (vpt::ReferenceViewPass::*read)() const) {
+  return [read](const vpt::ReferenceViewPass& p) {
+    const auto size = p.image_size();  // the images' own size, not the next frame's settings
+    return to_numpy((p.*read)(), {size[1], size[0], 4});
+  };
+}
+
 nb::dict stats_dict(const vpt::RenderStats& s) {
   nb::dict d;
   d["frames"] = s.frames;
@@ -193,26 +201,10 @@ NB_MODULE(_core, m) {
                    &vpt::ReferenceViewPass::set_sample_count)
       .def_prop_rw("frame_seed", &vpt::ReferenceViewPass::frame_seed,
                    &vpt::ReferenceViewPass::set_frame_seed)
-      .def("read_accumulation",
-           [](const vpt::ReferenceViewPass& p) {
-             const auto& s = p.settings();
-             return to_numpy(p.read_accumulation(), {s.height, s.width, 4});
-           })
-      .def("read_albedo",
-           [](const vpt::ReferenceViewPass& p) {
-             const auto& s = p.settings();
-             return to_numpy(p.read_albedo(), {s.height, s.width, 4});
-           })
-      .def("read_normal",
-           [](const vpt::ReferenceViewPass& p) {
-             const auto& s = p.settings();
-             return to_numpy(p.read_normal(), {s.height, s.width, 4});
-           })
-      .def("read_denoised",
-           [](const vpt::ReferenceViewPass& p) {
-             const auto& s = p.settings();
-             return to_numpy(p.read_denoised(), {s.height, s.width, 4});
-           })
+      .def("read_accumulation", image_reader(&vpt::ReferenceViewPass::read_accumulation))
+      .def("read_albedo", image_reader(&vpt::ReferenceViewPass::read_albedo))
+      .def("read_normal", image_reader(&vpt::ReferenceViewPass::read_normal))
+      .def("read_denoised", image_reader(&vpt::ReferenceViewPass::read_denoised))
       .def(
           "upload_denoised",
           [](vpt::ReferenceViewPass& p, CArray<float> rgba) { p.upload_denoised(rgba.data(), rgba.size()); },

@@ -476,9 +476,15 @@ RenderStats ReferenceViewPass::render(uint32_t frames) {
   return stats;
 }
 
-std::vector<float> ReferenceViewPass::read_image(const rhi::Image& img) const {
-  std::vector<float> out(size_t(img.width()) * img.height() * 4);
-  img.download(*ctx_, out.data(), out.size() * sizeof(float));
+std::array<size_t, 2> ReferenceViewPass::image_size() const {
+  if (!accumulation_) throw std::logic_error("no image before the first render");
+  return {accumulation_->width(), accumulation_->height()};
+}
+
+std::vector<float> ReferenceViewPass::read_image(const std::unique_ptr<rhi::Image>& img) const {
+  if (!img) throw std::logic_error("no image before the first render");
+  std::vector<float> out(size_t(img->width()) * img->height() * 4);
+  img->download(*ctx_, out.data(), out.size() * sizeof(float));
   return out;
 }
 

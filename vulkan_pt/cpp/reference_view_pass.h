@@ -101,11 +101,12 @@ class ReferenceViewPass {
   void set_frame_seed(uint32_t s) { frame_seed_ = s; }  // tests of the [0, 1) bound
   void set_sample_count(uint32_t n);                     // tests of the [0, 1) bound
 
-  std::vector<float> read_accumulation() const { return read_image(*accumulation_); }
-  std::vector<float> read_albedo() const { return read_image(*albedo_); }
-  std::vector<float> read_normal() const { return read_image(*normal_); }
-  std::vector<float> read_denoised() const { return read_image(*denoised_); }
+  std::vector<float> read_accumulation() const { return read_image(accumulation_); }
+  std::vector<float> read_albedo() const { return read_image(albedo_); }
+  std::vector<float> read_normal() const { return read_image(normal_); }
+  std::vector<float> read_denoised() const { return read_image(denoised_); }
   void upload_denoised(const float* rgba, size_t floats);
+  std::array<size_t, 2> image_size() const;  // width, height of the render targets
 
   // ---- introspection for --stats-json ----
   std::map<std::string, uint32_t> features() const;
@@ -134,7 +135,7 @@ class ReferenceViewPass {
   void ensure_pipeline();
   void write_globals();
   void record_frame(VkCommandBuffer cmd, uint32_t sample_count, uint32_t frame_seed);
-  std::vector<float> read_image(const rhi::Image& img) const;
+  std::vector<float> read_image(const std::unique_ptr<rhi::Image>& img) const;
 
   std::shared_ptr<rhi::Context> ctx_;
   ShaderSet shaders_;
