@@ -49,11 +49,11 @@ def settings_for(name: str, spp: int) -> tuple:
     return scene, s
 
 
-def vulkan(name: str, ctx, env_rotation: float | None = None):
+def vulkan(name: str, ctx, env_rotation: float | None = None, max_clamp: float = 0.0):
     scene, s = settings_for(name, VK_SPP)
     if env_rotation is not None:
         scene.env.rotation_y_deg += env_rotation
-    return render_replicates(scene, s, K, PassOptions(max_clamp=0.0), context=ctx)
+    return render_replicates(scene, s, K, PassOptions(max_clamp=max_clamp), context=ctx)
 
 
 def mitsuba(name: str, tmp_path: Path):
@@ -91,4 +91,12 @@ def test_gaussian_pixel_filter_is_detected(vk_context, tmp_path, monkeypatch):
     monkeypatch.setattr(exporter, "_sensor_dict", gaussian_sensor)
     name = "rosetta_card"
     v = verdict(vulkan(name, vk_context), mitsuba(name, tmp_path))
+    assert not v.passed, str(v)
+
+
+def test_firefly_clamp_bias_is_detected(vk_context, tmp_path):
+    """The firefly clamp trades bias for variance: at the seed's default of 10 the same check
+    must reject the Vulkan image (measured: aggregate z about -14, max |t| 39 against 21)."""
+    name = "cornell"
+    v = verdict(vulkan(name, vk_context, max_clamp=10.0), mitsuba(name, tmp_path))
     assert not v.passed, str(v)
