@@ -38,6 +38,7 @@ def test_validation_layer_reports_no_errors():
         r.render(2)
         r.accumulation()
     assert ctx.validation_errors == 0, "\n".join(ctx.validation_messages)
+    assert ctx.validation_warnings == 0, "\n".join(ctx.validation_messages)
 
 
 def test_pipeline_layout_matches_the_seed(vk_context, cornell, default_scene):
