@@ -33,10 +33,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
-    from vulkan_pt.commands import bench, render
+    from vulkan_pt.commands import bench, chi2, render
 
     render.register(sub)
     bench.register(sub)
+    chi2.register(sub)
     try:
         from reference import cli as reference_cli
     except ImportError:  # the Mitsuba side is optional for rendering alone

@@ -28,7 +28,9 @@ vec2 env_direction_to_uv(vec3 d) {
   float u = atan(d.x, -d.z) * (1.0 / TWO_PI);
   u = u < 0.0 ? u + 1.0 : u;
   u = u >= 1.0 ? 0.0 : u;
-  float v = acos(clamp(d.y, -1.0, 1.0)) * INV_PI;
+  // atan2 rather than acos: lavapipe's acos is off by up to 1.6e-4 rad (GLSL allows it),
+  // which moved directions across texel rows between env_sample and env_pdf.
+  float v = atan(length(d.xz), d.y) * INV_PI;
   return vec2(u, v);
 }
 
@@ -63,7 +65,7 @@ vec3 env_eval(EnvInfo e, vec3 dir_world) {
 // Solid-angle pdf of sampling dir_world with env_sample.
 float env_pdf(EnvInfo e, vec3 dir_world) {
   vec3 d = env_world_to_local(e, dir_world);
-  float sin_theta = sqrt(max(0.0, 1.0 - d.y * d.y));
+  float sin_theta = length(d.xz);  // sqrt(1 - y^2) loses precision near the poles
   if (sin_theta <= 0.0) return 0.0;
   vec2 uv = env_direction_to_uv(d);
   uint x = min(uint(uv.x * float(e.width)), e.width - 1u);

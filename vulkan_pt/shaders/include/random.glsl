@@ -48,9 +48,12 @@ uint rand_u32(uint dim, uint sample_index, uvec2 pixel, uint frame_seed, uint se
   if (use_pcg || dim >= SOBOL_DIMS) return pcg_u32(dim, sample_index, pixel, seed_key);
   uint bx = (pixel.x + dim * 73u) % BLUE_NOISE_SIZE;
   uint by = (pixel.y + dim * 127u) % BLUE_NOISE_SIZE;
-  uint rotation = BLUE_NOISE(by * BLUE_NOISE_SIZE + bx)  // spatial decorrelation
-                  + frame_seed * GOLDEN_U32              // temporal scrambling
-                  + hash_combine(seed_key, dim);          // independent shift per render seed
+  // The temporal term uses the frame seed of the accumulation's first sample, so that one
+  // pixel's samples stay one (rotated) Sobol sequence; a rotation that changed every frame (the
+  // seed's design) turns it into Sobol + k * golden ratio, less uniform than random numbers.
+  uint rotation = BLUE_NOISE(by * BLUE_NOISE_SIZE + bx)        // spatial decorrelation
+                  + (frame_seed - sample_index) * GOLDEN_U32  // temporal scrambling
+                  + hash_combine(seed_key, dim);              // independent shift per seed
   return sobol_u32(dim, sample_index) + rotation;
 }
 
