@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from mitsuba.chi2 import ChiSquareTest, SphericalDomain
 from ref_albedo import gltf_f
-from ref_bsdf_probe import Probe, bsdf_from, chi2_functions, direction, uniform_samples
 
 from reference import gltf_bsdf
+from reference.bsdf_probe import Probe, bsdf_from, chi2_functions, direction, uniform_samples
 from reference.gltf_bsdf import GltfPbrBSDF
 
 N = 200_000

@@ -1,7 +1,9 @@
-"""Evaluate a gltf_pbr BSDF at one real surface point (a Mitsuba mesh hit), N lanes wide.
+"""Evaluate a gltf_pbr BSDF at one real surface point (a Mitsuba mesh hit), N lanes wide: the
+plugin's own sample / eval / pdf, for its tests and for the GLSL-vs-plugin albedo cross-check.
 
 The plugin reads the shading normal from a mesh attribute, so it must be probed through a real
-intersection rather than a zero-initialised SurfaceInteraction.
+intersection rather than a zero-initialised SurfaceInteraction. Importing this module selects
+the Mitsuba variant (reference.gltf_bsdf does).
 """
 
 from __future__ import annotations
@@ -76,6 +78,16 @@ class Probe:
 
     def null_transmission(self, n: int = 1):
         return self.bsdf.eval_null_transmission(self.si(n))
+
+
+def directional_albedo(probe: Probe, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard error of the plugin's sample weights (f cos / pdf, zero where
+    rejected): its directional albedo by its own sampler, per channel."""
+    s1, s2 = uniform_samples(n, seed)
+    _, w, _ = probe.sample(s1, s2)
+    w = np.array(mi.Color3f(w), dtype=np.float64).reshape(3, -1).T
+    w = np.where(np.isfinite(w), w, np.nan)
+    return np.nanmean(w, axis=0), np.nanstd(w, axis=0) / math.sqrt(n)
 
 
 def uniform_samples(n: int, seed: int = 0):
