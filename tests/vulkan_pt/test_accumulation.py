@@ -3,6 +3,7 @@ logic restarts on lighting changes and keeps accumulating otherwise."""
 
 from __future__ import annotations
 
+import shutil
 from dataclasses import replace
 
 import numpy as np
@@ -10,28 +11,46 @@ import numpy as np
 from tests.vulkan_pt.conftest import small_settings
 from vulkan_pt.renderer import PassOptions, Renderer
 from vulkan_pt.scene.model import Camera
+from vulkan_pt.shader_compiler import DEFAULT_SHADER_DIR
 
 FRAMES = 24
 
 
-def test_running_average_equals_float64_mean_of_frames(vk_context, default_scene):
-    scene, manifest = default_scene
+def running_mean_and_frame_mean(ctx, scene_and_manifest, shader_dir=None):
+    """The running average after FRAMES frames and the float64 mean of the same frames, each
+    rendered in per-frame mode (same seeds, same sample indices)."""
+    scene, manifest = scene_and_manifest
     settings = small_settings(manifest, 24, 24)
-    per_frame = Renderer(scene, settings, PassOptions(accumulate=False), context=vk_context)
+    per_frame = Renderer(scene, settings, PassOptions(accumulate=False, shader_dir=shader_dir),
+                         context=ctx)
     frames = []
     for _ in range(FRAMES):
         per_frame.render(1)
         frames.append(per_frame.accumulation().astype(np.float64))
     frames = np.stack(frames)
     assert np.ptp(frames, axis=0).max() > 0  # the frames really differ
-
-    running = Renderer(scene, settings, PassOptions(), context=vk_context)
+    running = Renderer(scene, settings, PassOptions(shader_dir=shader_dir), context=ctx)
     running.render(FRAMES)
     assert running.sample_count == FRAMES
-    mean = frames.mean(axis=0)
-    acc = running.accumulation().astype(np.float64)
+    return running.accumulation().astype(np.float64), frames.mean(axis=0)
+
+
+def test_running_average_equals_float64_mean_of_frames(vk_context, default_scene):
+    acc, mean = running_mean_and_frame_mean(vk_context, default_scene)
     # float32 running mean: relative error grows ~ n * eps; 24 frames -> well under 1e-5.
     np.testing.assert_allclose(acc, mean, rtol=2e-5, atol=1e-6)
+
+
+def test_a_wrong_running_weight_is_caught(vk_context, default_scene, tmp_path):
+    """Companion: mix(old, new, 1/n) instead of 1/(n+1) must fail the same comparison."""
+    shaders = tmp_path / "shaders"
+    shutil.copytree(DEFAULT_SHADER_DIR, shaders)
+    rgen = shaders / "reference_view.rgen"
+    src = rgen.read_text()
+    assert src.count("float t = 1.0 / (n + 1.0);") == 1
+    rgen.write_text(src.replace("float t = 1.0 / (n + 1.0);", "float t = 1.0 / n;"))
+    acc, mean = running_mean_and_frame_mean(vk_context, default_scene, shaders)
+    assert not np.allclose(acc, mean, rtol=2e-5, atol=1e-6)
 
 
 def test_camera_change_resets_and_unchanged_frames_keep_accumulating(vk_context, cornell):
