@@ -1,6 +1,7 @@
-"""Vulkan pass vs Mitsuba on the Rosetta scenes and the Cornell box: both images agree within
-their replicate noise, and deliberately wrong mappings (env rotated by 90 degrees, a Gaussian
-pixel filter on the Mitsuba side) are detected by the same check.
+"""Vulkan pass vs Mitsuba on the Rosetta scenes, the Cornell box and four more corpus scenes:
+both images agree within their replicate noise, and deliberately wrong mappings (env rotated by
+90 degrees, a Gaussian pixel filter on the Mitsuba side, the firefly clamp on) are detected by
+the same check.
 
 Check: reference.statistics.compare — per-pixel two-sample Student t with K - 1 = 7 degrees of
 freedom, Sidak-corrected over all pixels and channels, plus a per-channel aggregate z for small
@@ -31,7 +32,15 @@ CASES = {  # scene: (width, height)
     "rosetta_env_ramp": (64, 32),
     "rosetta_card": (64, 48),
     "cornell": (48, 48),
+    "furnace": (64, 48),
+    "alpha": (48, 48),  # volpath on the Mitsuba side: stochastic alpha in shadow rays
+    "normal_map": (64, 48),
+    "default": (48, 48),
 }
+# Left out: `emissive` (emitters reached only by BSDF sampling on the Vulkan side) and
+# `env_glossy` (a small sun seen in near-mirror lobes): at these budgets some pixels are rare-event
+# estimators whose 8-replicate variance misses the tail, so the per-pixel t is not valid there
+# (docs/notes.md); they wait for the image-level battery's tail-aware statistics.
 
 
 @pytest.fixture(scope="module")
