@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -64,8 +65,6 @@ def run(args: argparse.Namespace) -> int:
     loaded = resolve(args, args.spp)
     settings = loaded.settings
     if args.no_env_sampling or args.directional_lights != "auto":
-        from dataclasses import replace
-
         lights = {"auto": settings.directional_lights, "on": True, "off": False}
         settings = replace(
             settings,

@@ -316,15 +316,16 @@ void ReferenceViewPass::set_environment_transform(float rotation_deg, float scal
 void ReferenceViewPass::set_lights(const std::vector<float>& lights) {
   if (lights.size() % 8 != 0) throw std::invalid_argument("lights must be 8 floats each");
   next_.lights = lights;
-  if (lights.size() * sizeof(float) > lights_.size() || lights_.size() == 16) {
-    lights_ = storage_buffer(*ctx_, lights.data(), lights.size() * sizeof(float));
+  const size_t bytes = lights.size() * sizeof(float);
+  if (bytes > lights_.size()) {  // grow: a new buffer, re-pointed in set 0
+    lights_ = storage_buffer(*ctx_, lights.data(), bytes);
     if (built_) {
       rhi::DescriptorWriter w;
       w.buffer(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, lights_.handle());
       w.update(ctx_->device(), pool_->sets()[0]);
     }
   } else {
-    lights_.upload(lights.data(), lights.size() * sizeof(float));
+    lights_.upload(lights.data(), bytes);
   }
 }
 
