@@ -38,9 +38,10 @@ CASES = {  # scene: (width, height)
     "default": (48, 48),
 }
 # Left out: `emissive` (emitters reached only by BSDF sampling on the Vulkan side) and
-# `env_glossy` (a small sun seen in near-mirror lobes): at these budgets some pixels are rare-event
-# estimators whose 8-replicate variance misses the tail, so the per-pixel t is not valid there
-# (docs/notes.md); they wait for the image-level battery's tail-aware statistics.
+# `env_glossy` (rare rejections at the near-mirror sphere's silhouette): at these budgets some
+# pixels are rare-event estimators whose 8-replicate variance misses the tail, so the per-pixel
+# t is not valid there (docs/notes.md); they wait for the image-level battery's tail-aware
+# statistics.
 
 
 @pytest.fixture(scope="module")

@@ -81,8 +81,19 @@ def pack_lights(scene: Scene) -> np.ndarray:
 
 
 def env_sampling_weights(env: EnvMap) -> np.ndarray:
-    """Alias-table weights: luminance x sin(theta at the texel's row centre)."""
+    """Alias-table weights of the sampling cells (cell (x, y) = [x/W, (x+1)/W) x [y/H, (y+1)/H)
+    in (u, v)): the largest luminance among the texels the bilinear lookup reads inside the cell
+    (columns x-1..x+1, periodic; rows y-1..y+1, clamped: a superset of the footprint of Mitsuba's
+    filter), times sin(theta at the cell's centre).
+
+    The max keeps every direction with radiance at a light pdf > 0: with the texel's own
+    luminance, a small sun's bilinear halo fell into dark cells, where BSDF-sampled hits carry
+    MIS weight ~1 and became fireflies (measured on env_glossy: replicate maxima 43x the median,
+    and per-pixel errors 10x larger than with this rule)."""
     h = env.pixels.shape[0]
+    lum = np.maximum(env.pixels.astype(np.float64) @ LUMINANCE, 0.0)
+    cols = np.maximum(np.maximum(np.roll(lum, 1, axis=1), lum), np.roll(lum, -1, axis=1))
+    rows = np.pad(cols, ((1, 1), (0, 0)), mode="edge")
+    footprint = np.maximum(np.maximum(rows[:-2], rows[1:-1]), rows[2:])
     theta = np.pi * (np.arange(h) + 0.5) / h
-    lum = env.pixels.astype(np.float64) @ LUMINANCE
-    return np.ascontiguousarray((np.maximum(lum, 0.0) * np.sin(theta)[:, None]).reshape(-1))
+    return np.ascontiguousarray((footprint * np.sin(theta)[:, None]).reshape(-1))

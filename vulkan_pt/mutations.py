@@ -138,12 +138,12 @@ MUTATIONS: tuple[Mutation, ...] = (
         "return ENV_PMF(y * e.width + x) * n / (2.0 * PI * PI * sin_theta);",
         "return ENV_PMF(y * e.width + x) * n / (2.0 * PI * PI);",
         "env_pdf without the sin(theta) of the lat-long Jacobian",
-        ("env_chi2_direction", "env_pdf_normalisation", "env_pointwise"),
+        ("env_chi2_direction", "env_pdf_normalisation"),
     ),
     Mutation(
         "env_sample_pdf_no_sin_theta", "include/env.glsl",
-        "s.pdf = sin_theta > 0.0 ? ENV_PMF(i) * float(n) / (2.0 * PI * PI * sin_theta) : 0.0;",
-        "s.pdf = sin_theta > 0.0 ? ENV_PMF(i) * float(n) / (2.0 * PI * PI) : 0.0;",
+        "s.pdf = env_pdf(e, s.dir);",
+        "s.pdf = ENV_PMF(i) * float(n) / (2.0 * PI * PI);",
         "the pdf env_sample returns misses the sin(theta) of the lat-long Jacobian",
         ("env_pointwise", "mis_nee_pdfs"),
     ),
@@ -153,7 +153,7 @@ MUTATIONS: tuple[Mutation, ...] = (
         "vec2 uv = vec2((float(x) + r_u + 0.5) / float(e.width), "
         "(float(y) + r_v) / float(e.height));",
         "sampled directions offset by half a texel in u",
-        ("env_chi2_direction", "env_pointwise"),
+        ("env_chi2_direction",),
     ),
     Mutation(
         "alias_coin_inverted", "include/env.glsl",

@@ -67,12 +67,18 @@ def test_alias_implied_pmf_rejects_a_corrupted_table(env_case):
     q = table.q.copy()
     i = int(np.argmin(np.abs(q - 0.5)))  # the most fractional q (0 or 1 for a one-hot map)
     q[i] = np.float32(q[i] * 0.999 if 0 < q[i] < 1 else (0.999 if q[i] == 1 else 0.01))
-    bad_q = EnvTable(table.rgb, table.width, table.height, q, table.alias, table.pmf, table.total)
+    alias_q = table.alias.copy()
+    if alias_q[i] == i:  # a self-aliased bucket (uniform tables) would get the mass back
+        alias_q[i] = (i + 1) % len(alias_q)
+    bad_q = EnvTable(table.rgb, table.width, table.height, q, alias_q, table.pmf, table.total)
     assert not env_checks.check_implied_pmf(bad_q, weights).passed
     alias = table.alias.copy()
-    j = int(np.argmin(table.q))  # the bucket giving most of itself away
+    q_a = table.q.copy()
+    j = int(np.argmin(q_a))  # the bucket giving most of itself away
+    if q_a[j] == 1.0:  # a uniform table gives nothing away: make bucket j give half of itself
+        q_a[j] = np.float32(0.5)
     alias[j] = (alias[j] + 1) % len(alias)
-    bad_a = EnvTable(table.rgb, table.width, table.height, table.q, alias, table.pmf, table.total)
+    bad_a = EnvTable(table.rgb, table.width, table.height, q_a, alias, table.pmf, table.total)
     assert not env_checks.check_implied_pmf(bad_a, weights).passed
 
 

@@ -94,8 +94,10 @@ EnvSample env_sample(EnvInfo e, uint r_index, float r_coin, float r_u, float r_v
   EnvSample s;
   s.texel = i;
   s.dir = env_local_to_world(e, env_uv_to_direction(uv));
-  float sin_theta = sin(uv.y * PI);
-  s.pdf = sin_theta > 0.0 ? ENV_PMF(i) * float(n) / (2.0 * PI * PI * sin_theta) : 0.0;
+  // The pdf of the final direction by the very function the miss shader's MIS uses, so NEE and
+  // BSDF sampling weight every direction with one light pdf (float rounding at a cell edge could
+  // otherwise give one direction the pmf of two neighbouring cells).
+  s.pdf = env_pdf(e, s.dir);
   return s;
 }
 
