@@ -8,7 +8,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from vulkan_pt.errors import EXIT_BAD_INPUT, InputError
+from vulkan_pt.errors import EXIT_BAD_INPUT, EXIT_NO_DEVICE, DeviceError, InputError
 
 DEFAULT_SCENE = Path(__file__).resolve().parent.parent / "scenes" / "default.json"
 
@@ -56,6 +56,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as e:
         print(f"vpt {args.command}: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except DeviceError as e:
+        print(f"vpt {args.command}: error: {e}", file=sys.stderr)
+        return EXIT_NO_DEVICE
     except KeyboardInterrupt:
         return 130
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 EXIT_BAD_INPUT = 2
+EXIT_NO_DEVICE = 3
 
 
 class InputError(Exception):
@@ -14,3 +15,8 @@ class InputError(Exception):
         self.path = Path(path) if path is not None else None
         self.problem = problem
         super().__init__(f"{self.path}: {problem}" if self.path is not None else problem)
+
+
+class DeviceError(Exception):
+    """No usable Vulkan device (e.g. --device gpu without a ray-tracing GPU, lavapipe without
+    ray tracing, a missing validation layer). The CLI prints it and exits with code 3."""

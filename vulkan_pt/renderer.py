@@ -12,6 +12,7 @@ from tqdm import tqdm
 
 from vulkan_pt import gpu_scene
 from vulkan_pt.camera import camera_matrices
+from vulkan_pt.errors import DeviceError
 from vulkan_pt.sampler import blue_noise_offsets_u32, blue_noise_texture, sobol_direction_numbers
 from vulkan_pt.scene.model import Camera, Scene
 from vulkan_pt.scene.settings import RenderSettings
@@ -89,7 +90,10 @@ class Renderer:
             raise ValueError("the scene has no camera")
         core = _core()
         if self.context is None:
-            self.context = core.Context(self.options.device, self.options.validation)
+            try:
+                self.context = core.Context(self.options.device, self.options.validation)
+            except (RuntimeError, ValueError) as e:  # no device, no ray tracing, no layer
+                raise DeviceError(f"cannot open Vulkan device '{self.options.device}': {e}") from e
         t0 = time.perf_counter()
         self.shaders: ShaderSet = compile_shader_set(self.options.shader_dir)
         self.shader_seconds = time.perf_counter() - t0

@@ -128,3 +128,27 @@ def test_shader_compile_error_names_the_file(tmp_path, capsys):
         str(tmp_path / "o.exr"),
     )
     assert_clean_error(code, err, "miss.rmiss", "compilation failed")
+
+
+def test_unusable_device_is_a_clean_error_with_exit_code_3(tmp_path, capsys, monkeypatch):
+    """No ray-tracing device (here: a Context that fails as it would without a GPU)."""
+    from vulkan_pt import _core
+
+    def no_gpu(device, validation):
+        raise RuntimeError("no GPU with VK_KHR_ray_tracing_pipeline found")
+
+    monkeypatch.setattr(_core, "Context", no_gpu)
+    code, err = run_cli(capsys, str(SCENES / "cornell.json"), "--device", "gpu",
+                        "-o", str(tmp_path / "o.exr"))
+    assert code == 3
+    assert "cannot open Vulkan device 'gpu'" in err and "Traceback" not in err
+
+
+def test_unknown_device_name_raises_device_error(cornell):
+    from vulkan_pt.errors import DeviceError
+    from vulkan_pt.renderer import PassOptions, Renderer
+    from vulkan_pt.scene.settings import RenderSettings
+
+    scene, _ = cornell
+    with pytest.raises(DeviceError, match="nonsense"):
+        Renderer(scene, RenderSettings(width=8, height=8, spp=1), PassOptions(device="nonsense"))
