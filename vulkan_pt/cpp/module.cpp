@@ -13,6 +13,7 @@
 
 #include "alias_table.h"
 #include "compute_kernel.h"
+#include "morton.h"
 #include "reference_view_pass.h"
 #include "rhi/context.h"
 
@@ -225,6 +226,17 @@ NB_MODULE(_core, m) {
                               to_numpy(std::move(t.pmf), {n}), t.total);
       },
       "weights"_a, "Vose's O(n) alias table: (q, alias, pmf, total)");
+
+  m.def(
+      "morton_order",
+      [](CArray<float> points) {
+        if (points.ndim() != 2 || points.shape(1) != 3) {
+          throw std::invalid_argument("points must be (N, 3) float32");
+        }
+        const size_t n = points.shape(0);
+        return to_numpy(vpt::morton_order(points.data(), n), {n});
+      },
+      "points"_a, "The permutation the BLAS/TLAS builds submit primitives in (Morton order)");
 
   nb::class_<vpt::ComputeKernel>(m, "ComputeKernel")
       .def(nb::new_([](std::shared_ptr<rhi::Context> ctx, nb::bytes spirv, uint32_t buffers,
