@@ -25,6 +25,7 @@ import numpy as np
 from reference.settings import RenderSettings
 from vulkan_pt.errors import InputError
 from vulkan_pt.scene.model import Scene
+from vulkan_pt.stats.moments import replicate_moments
 
 SEED_STRIDE = 1_000_003
 MAX_SAMPLES_PER_PASS = 1 << 24  # lanes of one Mitsuba wavefront (memory, not speed)
@@ -225,9 +226,7 @@ def render_reference(
         negative.append(int(np.count_nonzero((image < 0).any(axis=-1))))
         images.append(image)
     stack = np.stack(images)
-    with np.errstate(invalid="ignore"):  # NaN pixels stay NaN (counted above), silently
-        mean = stack.mean(axis=0)
-        variance_of_mean = stack.var(axis=0, ddof=1) / replicates
+    mean, variance_of_mean = replicate_moments(stack)  # NaN pixels stay NaN (counted above)
     result = ReferenceResult(
         mean=mean,
         variance_of_mean=variance_of_mean,

@@ -4,7 +4,7 @@ QMC samples inside one render."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from tqdm import tqdm
@@ -12,6 +12,7 @@ from tqdm import tqdm
 from vulkan_pt.renderer import PassOptions, Renderer, RenderStats
 from vulkan_pt.scene.model import Scene
 from vulkan_pt.scene.settings import RenderSettings
+from vulkan_pt.stats.moments import replicate_moments
 
 SEED_STRIDE = 7919  # replicate k of a request with seed s renders with seed s * 7919 + k
 
@@ -62,11 +63,12 @@ def render_replicates(
         assert renderer.sample_count == settings.spp
         images.append(renderer.accumulation().astype(np.float64))
         seconds.append(stats.seconds)
-        total.add({**stats.to_json()})
+        total.add(asdict(stats))
     stack = np.stack(images)
+    mean, variance_of_mean = replicate_moments(stack)
     return ReplicateResult(
-        mean=stack.mean(axis=0),
-        variance_of_mean=stack.var(axis=0, ddof=1) / replicates,
+        mean=mean,
+        variance_of_mean=variance_of_mean,
         replicates=replicates,
         spp=settings.spp,
         seeds=seeds,

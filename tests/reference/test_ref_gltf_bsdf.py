@@ -14,6 +14,7 @@ from ref_albedo import gltf_f
 
 from reference import gltf_bsdf
 from reference.bsdf_probe import Probe, bsdf_from, chi2_functions, direction, uniform_samples
+from reference.exporter import _bitmap_texture
 from reference.gltf_bsdf import GltfPbrBSDF
 
 N = 200_000
@@ -222,16 +223,6 @@ def test_alpha_is_a_null_lobe(mode, alpha, opacity):
 # ------------------------------------------------------------------ textures
 
 
-def _bitmap(pixels: np.ndarray, raw: bool, wrap: str = "clamp") -> dict:
-    return {
-        "type": "bitmap",
-        "bitmap": mi.Bitmap(np.ascontiguousarray(pixels)),
-        "raw": raw,
-        "filter_type": "bilinear",
-        "wrap_mode": wrap,
-    }
-
-
 def test_mask_thresholds_after_bilinear_filtering():
     """The probe hits uv (0.5, 0.5): between a transparent and an opaque texel column the
     filtered alpha is exactly 0.5, so cutoff 0.49 is opaque and 0.51 transparent (thresholding
@@ -242,7 +233,7 @@ def test_mask_thresholds_after_bilinear_filtering():
             params(
                 alpha_mode=gltf_bsdf.ALPHA_MASK,
                 alpha_cutoff=cutoff,
-                alpha_texture=_bitmap(alpha, raw=True),
+                alpha_texture=_bitmap_texture(alpha, raw=True, wrap="clamp"),
             )
         )
         assert np.allclose(np_(Probe(b, direction(20, 0)).null_transmission()), 1.0 - expected)
@@ -255,8 +246,8 @@ def test_texture_channels_and_colour_spaces():
     mr[..., 1], mr[..., 2] = 153, 0  # roughness 0.6, metallic 0
     textured = bsdf_from(
         {
-            "base_color_texture": _bitmap(base, raw=False),
-            "metallic_roughness_texture": _bitmap(mr, raw=True),
+            "base_color_texture": _bitmap_texture(base, raw=False, wrap="clamp"),
+            "metallic_roughness_texture": _bitmap_texture(mr, raw=True, wrap="clamp"),
             "metallic": 1.0,
             "roughness": 1.0,
         }
