@@ -76,6 +76,14 @@ def _core():
     return _core
 
 
+def open_context(device: str = "lavapipe", validation: bool = False):
+    """A Vulkan context, or DeviceError (CLI exit code 3) when no usable device is there."""
+    try:
+        return _core().Context(device, validation)
+    except (RuntimeError, ValueError) as e:  # no device, no ray tracing, no validation layer
+        raise DeviceError(f"cannot open Vulkan device '{device}': {e}") from e
+
+
 @dataclass
 class Renderer:
     scene: Scene
@@ -90,10 +98,7 @@ class Renderer:
             raise ValueError("the scene has no camera")
         core = _core()
         if self.context is None:
-            try:
-                self.context = core.Context(self.options.device, self.options.validation)
-            except (RuntimeError, ValueError) as e:  # no device, no ray tracing, no layer
-                raise DeviceError(f"cannot open Vulkan device '{self.options.device}': {e}") from e
+            self.context = open_context(self.options.device, self.options.validation)
         t0 = time.perf_counter()
         self.shaders: ShaderSet = compile_shader_set(self.options.shader_dir)
         self.shader_seconds = time.perf_counter() - t0

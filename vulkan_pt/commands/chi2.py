@@ -49,8 +49,8 @@ def _line(r: PointResult) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from vulkan_pt import _core
     from vulkan_pt.kernel_harness import BrdfKernels
+    from vulkan_pt.renderer import open_context
 
     grid = full_grid()
     points = select(grid, args.lobe, args.roughness, args.theta, args.metallic)
@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     config = GridConfig(samples=args.samples, alpha=args.alpha, n_tests=len(grid),
                         dump_dir=args.dump_dir)
-    ctx = _core.Context("lavapipe", False)
+    ctx = open_context("lavapipe")
     kernels = BrdfKernels(ctx, args.shader_dir)
     results = run_grid(kernels, points, config, progress=lambda r: print(_line(r), flush=True))
     failed = [r for r in results if not r.passed]
