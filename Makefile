@@ -14,8 +14,12 @@ setup:
 
 # Rebuild the C++ extension when its sources change (editable install, persistent build dir).
 $(STAMP): $(CPP_SOURCES) | setup
-	$(PY) -m pip install -q --no-build-isolation -e ".[dev]"
-	touch $(STAMP)
+	@echo "setup: build and install the project (editable)"
+	@mkdir -p build
+	@$(PY) -m pip install -q --no-build-isolation -e ".[dev]" >build/install.log 2>&1 || { \
+	  echo "setup: step 'editable install' failed: $$(grep -v '^ *$$' build/install.log | tail -n 1)" \
+	       "(full log: build/install.log)" >&2; exit 1; }
+	@touch $(STAMP)
 
 build: setup $(STAMP)
 
