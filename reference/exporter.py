@@ -33,7 +33,6 @@ from reference import gltf_bsdf
 from reference.geometry import WorldMesh, world_mesh
 from reference.mitsuba_env import init_mitsuba
 from reference.ply import write_ply
-from reference.settings import RenderSettings
 from reference.textures import (
     constant_alpha,
     emission,
@@ -42,8 +41,9 @@ from reference.textures import (
     texture,
     wrap_mode,
 )
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.model import AlphaMode, Material, Scene
+from scenes.errors import InputError
+from scenes.model import AlphaMode, Material, Scene
+from scenes.settings import RenderSettings
 
 # Bump whenever the mapping changes: it is part of every reference cache key.
 EXPORTER_VERSION = "1"

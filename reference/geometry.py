@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.model import Scene
+from scenes.errors import InputError
+from scenes.model import Scene
 
 DET_EPS = 1e-12
 

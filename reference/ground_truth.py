@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from reference.settings import RenderSettings
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.model import Scene
-from vulkan_pt.stats.moments import replicate_moments
+from oracle.stats.replicates import replicate_moments
+from scenes.errors import InputError
+from scenes.model import Scene
+from scenes.settings import RenderSettings
 
 SEED_STRIDE = 1_000_003
 MAX_SAMPLES_PER_PASS = 1 << 24  # lanes of one Mitsuba wavefront (memory, not speed)

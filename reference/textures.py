@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.model import AlphaMode, Material, Scene, Texture, TextureRef
+from scenes.errors import InputError
+from scenes.model import AlphaMode, Material, Scene, Texture, TextureRef
 
 # glTF / OpenGL sampler enums -> Mitsuba bitmap wrap_mode
 WRAP_MODES = {10497: "repeat", 33071: "clamp", 33648: "mirror"}

@@ -3,7 +3,7 @@ both images agree within their replicate noise, and deliberately wrong mappings 
 90 degrees, a Gaussian pixel filter on the Mitsuba side, the firefly clamp on) are detected by
 the same check.
 
-Check: reference.statistics.compare — per-pixel two-sample Student t with K - 1 = 7 degrees of
+Check: oracle.stats.image_compare.compare — per-pixel two-sample Student t with K - 1 = 7 degrees of
 freedom, Sidak-corrected over all pixels and channels, plus a per-channel aggregate z for small
 coherent bias; family-wise level 1e-3 per scene. Both sides use K = 8 independent replicates
 (distinct seeds); the firefly clamp is off. Seeds are fixed and never re-picked.
@@ -15,12 +15,12 @@ from pathlib import Path
 
 import pytest
 
+from oracle.stats.image_compare import compare
 from reference.ground_truth import render_reference
-from reference.statistics import compare
+from scenes import load_scene
+from scenes.settings import RenderSettings
 from vulkan_pt.renderer import PassOptions
 from vulkan_pt.replicates import render_replicates
-from vulkan_pt.scene import load_scene
-from vulkan_pt.scene.settings import RenderSettings
 
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
 K = 8

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from vulkan_pt.scene.model import Camera
+from scenes.model import Camera
 
 
 def perspective(yfov: float, aspect: float, znear: float, zfar: float = 1e4) -> np.ndarray:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vulkan_pt.scene.model import EnvMap, Material, Mesh, Scene
+from scenes.model import EnvMap, Material, Mesh, Scene
 
 VERTEX_FLOATS = 12  # position 3, normal 3, uv 2, tangent 4
 LUMINANCE = np.array([0.212671, 0.715160, 0.072169])

@@ -10,12 +10,12 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from scenes.model import Camera, Scene
+from scenes.settings import RenderSettings
 from vulkan_pt import gpu_scene
 from vulkan_pt.camera import camera_matrices
 from vulkan_pt.errors import DeviceError
 from vulkan_pt.sampler import blue_noise_offsets_u32, blue_noise_texture, sobol_direction_numbers
-from vulkan_pt.scene.model import Camera, Scene
-from vulkan_pt.scene.settings import RenderSettings
 from vulkan_pt.shader_compiler import ShaderSet, compile_shader_set
 
 SAMPLERS = ("sobol", "pcg")

@@ -9,10 +9,10 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 from tqdm import tqdm
 
+from oracle.stats.replicates import replicate_moments
+from scenes.model import Scene
+from scenes.settings import RenderSettings
 from vulkan_pt.renderer import PassOptions, Renderer, RenderStats
-from vulkan_pt.scene.model import Scene
-from vulkan_pt.scene.settings import RenderSettings
-from vulkan_pt.stats.moments import replicate_moments
 
 SEED_STRIDE = 7919  # replicate k of a request with seed s renders with seed s * 7919 + k
 

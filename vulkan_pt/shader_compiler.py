@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from vulkan_pt.errors import InputError
+from scenes.errors import InputError
 
 DEFAULT_SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 TARGET_FLAGS = ("--target-env", "vulkan1.3")

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from vulkan_pt.scene.model import Camera, EnvMap, Instance, Material, Mesh, Scene
+from scenes.model import Camera, EnvMap, Instance, Material, Mesh, Scene
 
 
 def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:

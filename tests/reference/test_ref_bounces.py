@@ -19,8 +19,8 @@ import pytest
 import ref_helpers
 
 from reference.ground_truth import render_reference
-from reference.settings import RenderSettings
-from vulkan_pt.scene.model import Camera, Material
+from scenes.model import Camera, Material
+from scenes.settings import RenderSettings
 
 C = 0.5
 TOL = 1e-3

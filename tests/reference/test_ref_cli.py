@@ -1,4 +1,4 @@
-"""`vpt export` / `vpt reference` through reference.cli.register on a bare argparse parser."""
+"""`vpt export` / `vpt reference` through oracle.cli.mitsuba.register on a bare argparse parser."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import ref_helpers
 
-from reference import cli
+from oracle.cli import mitsuba as cli
 
 
 def parser() -> argparse.ArgumentParser:
@@ -60,7 +60,7 @@ def test_reference_writes_exr_and_json(tmp_path):
     assert info["nonfinite_pixels"] == [0, 0] and len(info["wall_times"]) == 2
     assert info["settings"]["max_bounces"] == 1 and info["variant"]
 
-    from vulkan_pt.imageio import read_exr, read_exr_channels
+    from oracle.imageio import read_exr, read_exr_channels
 
     rgb, header = read_exr(out)
     assert rgb.shape == (8, 12, 3)
@@ -85,7 +85,7 @@ def test_export_writes_xml(tmp_path):
 
 
 def test_missing_scene_is_an_input_error(tmp_path):
-    from vulkan_pt.errors import InputError
+    from scenes.errors import InputError
 
     with pytest.raises(InputError):
         run(["reference", str(tmp_path / "nope.gltf"), "--replicates", "2"])

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vulkan_pt.cli import main
+from oracle.cli.main import main
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 SMALL = ["--width", "16", "--height", "16", "--spp", "4", "--replicates", "2"]

@@ -10,8 +10,8 @@ import pytest
 import ref_helpers
 
 from reference.ground_truth import render_reference
-from reference.settings import RenderSettings
-from vulkan_pt.scene.model import Camera, Material
+from scenes.model import Camera, Material
+from scenes.settings import RenderSettings
 
 W, H = 48, 32
 COLOUR = (1.0, 0.5, 0.25)

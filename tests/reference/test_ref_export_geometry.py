@@ -11,8 +11,8 @@ import ref_helpers
 from reference.exporter import export_dict
 from reference.geometry import world_mesh
 from reference.ground_truth import render_reference
-from reference.settings import RenderSettings
-from vulkan_pt.scene.model import AlphaMode, Camera, DirectionalLight, EnvMap, Material
+from scenes.model import AlphaMode, Camera, DirectionalLight, EnvMap, Material
+from scenes.settings import RenderSettings
 
 
 def light(**kw) -> Material:
@@ -138,7 +138,7 @@ def test_only_used_materials_and_nonzero_env_are_exported():
 
 def test_texture_top_row_is_the_quads_top_edge():
     """uv (0, 0) is the image's top-left (glTF); the quad helper puts it at its top-left corner."""
-    from vulkan_pt.scene.model import Texture, TextureRef
+    from scenes.model import Texture, TextureRef
 
     colours = np.array([[[255, 0, 0], [0, 255, 0]], [[0, 0, 255], [255, 255, 255]]], np.uint8)
     px = np.kron(colours, np.ones((4, 4, 1), dtype=np.uint8))  # 8x8, 4x4 blocks
@@ -215,7 +215,7 @@ def test_normal_map_tilts_the_shading_normal():
     the contract's formula; with the bitangent sign flipped the light grazes ns: black."""
     from ref_albedo import gltf_f
 
-    from vulkan_pt.scene.model import Texture, TextureRef
+    from scenes.model import Texture, TextureRef
 
     texel = np.array([128, 200, 200], dtype=np.uint8)
     n_ts = 2.0 * texel / 255.0 - 1.0

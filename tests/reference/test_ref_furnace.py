@@ -13,9 +13,9 @@ import pytest
 import ref_helpers
 from ref_albedo import expected_sphere_image, sphere_view_cosines
 
+from oracle.stats.image_compare import compare
 from reference.ground_truth import render_reference
-from reference.settings import RenderSettings
-from reference.statistics import compare
+from scenes.settings import RenderSettings
 
 W = H = 32
 K = 16

@@ -10,9 +10,9 @@ import ref_helpers
 
 from reference import ground_truth
 from reference.ground_truth import render_reference, replicate_seed
-from reference.settings import RenderSettings
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.model import Camera, Material
+from scenes.errors import InputError
+from scenes.model import Camera, Material
+from scenes.settings import RenderSettings
 
 SETTINGS = RenderSettings(8, 8, spp=16, max_bounces=2)
 

@@ -9,9 +9,9 @@ import pytest
 import ref_helpers
 
 from reference.exporter import export_dict, export_xml
-from reference.settings import RenderSettings
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.model import AlphaMode, Camera, EnvMap, Material, Texture, TextureRef
+from scenes.errors import InputError
+from scenes.model import AlphaMode, Camera, EnvMap, Material, Texture, TextureRef
+from scenes.settings import RenderSettings
 
 S = RenderSettings(4, 4, 1)
 

@@ -1,11 +1,11 @@
-"""reference.statistics.compare on synthetic replicates: exact data passes, a small coherent
+"""oracle.stats.image_compare.compare on synthetic replicates: exact data passes, a small coherent
 bias or a single bad pixel fails (the companions every statistical test here relies on)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from reference.statistics import compare
+from oracle.stats.image_compare import compare
 
 K, H, W = 16, 24, 24
 

@@ -8,7 +8,7 @@ its filtering, textured and constant emission (with sRGB decoding), one-sided em
 mirrored instances, and constant BLEND / MASK alpha (null interactions). The XML is also
 rendered at max_bounces = 2 with every stock approximation in play, as a smoke test.
 
-Test: per-pixel two-sample t and per-channel aggregate (reference.statistics.compare),
+Test: per-pixel two-sample t and per-channel aggregate (oracle.stats.image_compare.compare),
 family-wise level
 1e-3, on K = 16 replicate means per side; its companion feeds a dict rendered with the env
 rotated by 5 degrees and asserts the same check fails.
@@ -25,12 +25,12 @@ import numpy as np
 import pytest
 import ref_helpers
 
+from oracle.stats.image_compare import compare
 from reference.exporter import export_xml
 from reference.ground_truth import render_reference
 from reference.mitsuba_env import init_mitsuba
-from reference.settings import RenderSettings
-from reference.statistics import compare
-from vulkan_pt.scene.model import AlphaMode, Camera, EnvMap, Material, Texture, TextureRef
+from scenes.model import AlphaMode, Camera, EnvMap, Material, Texture, TextureRef
+from scenes.settings import RenderSettings
 
 W, H = 48, 32
 K = 16

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from vulkan_pt.scene import load_scene
-from vulkan_pt.scene.settings import RenderSettings
+from scenes import load_scene
+from scenes.settings import RenderSettings
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 

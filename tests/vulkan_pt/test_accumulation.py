@@ -8,9 +8,9 @@ from dataclasses import replace
 
 import numpy as np
 
+from scenes.model import Camera
 from tests.vulkan_pt.conftest import small_settings
 from vulkan_pt.renderer import PassOptions, Renderer
-from vulkan_pt.scene.model import Camera
 from vulkan_pt.shader_compiler import DEFAULT_SHADER_DIR
 
 FRAMES = 24

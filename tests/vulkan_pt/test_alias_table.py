@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from oracle.shader_checks.env_checks import implied_pmf
 from vulkan_pt import _core
-from vulkan_pt.stats.env_checks import implied_pmf
 
 
 def test_single_texel_table_always_picks_it():

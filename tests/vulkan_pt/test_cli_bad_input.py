@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracle.cli.main import main
 from tests.vulkan_pt.conftest import SCENES
-from vulkan_pt.cli import main
 
 TRIANGLE = {
     "asset": {"version": "2.0"},
@@ -85,7 +85,7 @@ def test_unsupported_required_extension(tmp_path, capsys):
 
 
 def test_nan_texel_in_env_map(tmp_path, capsys):
-    from vulkan_pt.imageio import write_exr
+    from oracle.imageio import write_exr
 
     env = np.ones((8, 16, 3), dtype=np.float32)
     env[3, 5, 1] = np.nan
@@ -145,9 +145,9 @@ def test_unusable_device_is_a_clean_error_with_exit_code_3(tmp_path, capsys, mon
 
 
 def test_unknown_device_name_raises_device_error(cornell):
+    from scenes.settings import RenderSettings
     from vulkan_pt.errors import DeviceError
     from vulkan_pt.renderer import PassOptions, Renderer
-    from vulkan_pt.scene.settings import RenderSettings
 
     scene, _ = cornell
     with pytest.raises(DeviceError, match="nonsense"):

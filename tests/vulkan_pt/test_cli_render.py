@@ -6,9 +6,9 @@ import json
 
 import numpy as np
 
+from oracle.cli.main import main
+from oracle.imageio import read_exr, read_exr_channels
 from tests.vulkan_pt.conftest import SCENES
-from vulkan_pt.cli import main
-from vulkan_pt.imageio import read_exr, read_exr_channels
 
 
 def test_render_writes_exr_png_and_stats(tmp_path, capsys):

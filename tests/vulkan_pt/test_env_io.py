@@ -8,8 +8,8 @@ import numpy as np
 import OpenEXR
 import pytest
 
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.env_io import float_to_rgbe, load_env, read_env, rgbe_to_float, write_hdr
+from scenes.env_io import float_to_rgbe, load_env, read_env, rgbe_to_float, write_hdr
+from scenes.errors import InputError
 
 
 def _write_exr(path: Path, pixels: np.ndarray) -> None:

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene import load_scene
-from vulkan_pt.scene.gltf_loader import load_gltf
-from vulkan_pt.scene.model import AlphaMode
+from scenes import load_scene
+from scenes.errors import InputError
+from scenes.gltf_loader import load_gltf
+from scenes.model import AlphaMode
 
 _CTYPE = {
     np.dtype("float32"): 5126,
@@ -525,7 +525,7 @@ def _manifest_scene(tmp_path: Path) -> Path:
 
 
 def test_manifest_loads_gltf_and_env(tmp_path: Path) -> None:
-    from vulkan_pt.scene.env_io import write_hdr
+    from scenes.env_io import write_hdr
 
     gltf = _manifest_scene(tmp_path)
     write_hdr(tmp_path / "assets" / "sky.hdr", np.full((4, 8, 3), 0.5, np.float32))

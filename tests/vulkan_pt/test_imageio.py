@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vulkan_pt.errors import InputError
-from vulkan_pt.imageio import (
+from oracle.imageio import (
     git_revision,
     read_exr,
     read_exr_channels,
@@ -18,6 +17,7 @@ from vulkan_pt.imageio import (
     write_exr,
     write_png_preview,
 )
+from scenes.errors import InputError
 
 
 def test_exr_round_trip_with_header_and_extra_channels(tmp_path: Path) -> None:

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from oracle.cli.bench import sphere_mesh
+from scenes.model import Camera, EnvMap, Instance, Material, Scene
+from scenes.settings import RenderSettings
 from vulkan_pt import _core
-from vulkan_pt.commands.bench import sphere_mesh
 from vulkan_pt.renderer import PassOptions, Renderer
-from vulkan_pt.scene.model import Camera, EnvMap, Instance, Material, Scene
-from vulkan_pt.scene.settings import RenderSettings
 
 
 def centroids(mesh) -> np.ndarray:

@@ -26,9 +26,9 @@ def test_smoke_render_is_finite_nonnegative_and_not_constant(vk_context, default
 
 def test_validation_layer_reports_no_errors():
     """One full render under VK_LAYER_KHRONOS_validation: its messenger counts zero errors."""
+    from scenes import load_scene
     from tests.vulkan_pt.conftest import SCENES
     from vulkan_pt import _core
-    from vulkan_pt.scene import load_scene
 
     ctx = _core.Context("lavapipe", True)
     assert ctx.validation_enabled

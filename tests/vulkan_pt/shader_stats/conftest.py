@@ -2,8 +2,8 @@
 over the real shader directory, the BRDF chi-square grid run once per session, and mutants.
 
 Every statistical test has a companion parametrised over the catalogue entries
-(vulkan_pt/mutations.py) whose ``caught_by`` names it: it compiles a mutated copy of the shader
-directory and asserts that the same check rejects it.
+(vulkan_pt/harness/mutations.py) whose ``caught_by`` names it: it compiles a mutated copy of the
+shader directory and asserts that the same check rejects it.
 """
 
 from __future__ import annotations
@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vulkan_pt.kernel_harness import BrdfKernels
-from vulkan_pt.mutations import Mutation, mutated_shader_dir
-from vulkan_pt.stats import brdf_checks
-from vulkan_pt.stats.chi2_grid import GridConfig, GridPoint, PointResult, full_grid, run_grid
+from oracle.shader_checks import brdf_checks
+from oracle.shader_checks.chi2_grid import GridConfig, GridPoint, PointResult, full_grid, run_grid
+from vulkan_pt.harness.kernels import BrdfKernels
+from vulkan_pt.harness.mutations import Mutation, mutated_shader_dir
 
 
 @pytest.fixture(scope="session", autouse=True)

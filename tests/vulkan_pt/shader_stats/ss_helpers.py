@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from vulkan_pt.mutations import caught_by
+from vulkan_pt.harness.mutations import caught_by
 
 # The ids the catalogue's caught_by may name: one per check in this directory.
 TEST_IDS = frozenset({

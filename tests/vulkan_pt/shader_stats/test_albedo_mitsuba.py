@@ -11,11 +11,11 @@ import pytest
 from ss_helpers import mutants
 from ss_mitsuba_albedo import MitsubaAlbedo
 
-from vulkan_pt.kernel_harness import BrdfKernels
-from vulkan_pt.stats import brdf_checks
-from vulkan_pt.stats.checks import CheckResult
-from vulkan_pt.stats.chi2 import sidak_z
-from vulkan_pt.stats.chi2_grid import COLOURS
+from oracle.shader_checks import brdf_checks
+from oracle.shader_checks.chi2_grid import COLOURS
+from oracle.stats.checks import CheckResult
+from oracle.stats.chi2 import sidak_z
+from vulkan_pt.harness.kernels import BrdfKernels
 
 SAMPLES = 200_000
 

@@ -1,5 +1,5 @@
 """Chi-square of BRDF direction sampling against the lobe pdfs, over the issue's grid
-(vulkan_pt/stats/chi2_grid.py documents the grid, the domain and the near-delta handling).
+(oracle/shader_checks/chi2_grid.py documents the grid, the domain and the near-delta handling).
 One family-wise level, 0.01, Šidák-corrected over all 185 points."""
 
 from __future__ import annotations
@@ -7,8 +7,8 @@ from __future__ import annotations
 import pytest
 from ss_helpers import mutants
 
-from vulkan_pt.kernel_harness import BrdfKernels
-from vulkan_pt.stats.chi2_grid import full_grid, run_grid, select
+from oracle.shader_checks.chi2_grid import full_grid, run_grid, select
+from vulkan_pt.harness.kernels import BrdfKernels
 
 
 def _report(results) -> str:

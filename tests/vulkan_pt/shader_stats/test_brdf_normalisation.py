@@ -1,16 +1,16 @@
 """Integrals of the BRDF: each lobe's pdf integrates to 1 with the rejected mass counted; the
 sampler's Monte Carlo albedo (mean weight) agrees with the quadrature albedo; the albedo obeys
-the energy bound the model guarantees (vulkan_pt/stats/brdf_checks.py)."""
+the energy bound the model guarantees (oracle/shader_checks/brdf_checks.py)."""
 
 from __future__ import annotations
 
 import pytest
 from ss_helpers import mutants
 
-from vulkan_pt.kernel_harness import BrdfKernels
-from vulkan_pt.stats import brdf_checks
-from vulkan_pt.stats.chi2 import sidak
-from vulkan_pt.stats.chi2_grid import full_grid, run_point, select
+from oracle.shader_checks import brdf_checks
+from oracle.shader_checks.chi2_grid import full_grid, run_point, select
+from oracle.stats.chi2 import sidak
+from vulkan_pt.harness.kernels import BrdfKernels
 
 LOBES = ("diffuse", "specular", "combined")
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 import pytest
 from ss_helpers import mutants
 
-from vulkan_pt.kernel_harness import BrdfKernels
-from vulkan_pt.stats.brdf_checks import pointwise, pointwise_cases
+from oracle.shader_checks.brdf_checks import pointwise, pointwise_cases
+from vulkan_pt.harness.kernels import BrdfKernels
 
 
 @pytest.fixture(scope="module")

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from ss_helpers import mutants
 
+from oracle.shader_checks import env_checks
+from oracle.stats.chi2 import sidak
+from scenes.model import EnvMap
 from vulkan_pt.gpu_scene import env_sampling_weights
-from vulkan_pt.kernel_harness import EnvKernels, EnvTable
-from vulkan_pt.scene.model import EnvMap
-from vulkan_pt.stats import env_checks
-from vulkan_pt.stats.chi2 import sidak
+from vulkan_pt.harness.kernels import EnvKernels, EnvTable
 
 SAMPLES = 1_000_000
 ALPHA = 0.01
@@ -155,9 +155,9 @@ def test_all_zero_map_switches_env_nee_off(ctx):
     from dataclasses import replace
     from pathlib import Path
 
+    from scenes import load_scene
+    from scenes.settings import RenderSettings
     from vulkan_pt.renderer import Renderer
-    from vulkan_pt.scene import load_scene
-    from vulkan_pt.scene.settings import RenderSettings
 
     zero = np.zeros((8, 16, 3), np.float32)
     table = EnvTable.from_pixels(zero)

@@ -1,7 +1,7 @@
 """MIS: the power heuristic, and the closest-hit's env NEE block, BRDF continuation and the miss
-shader's MIS, transplanted verbatim into a compute kernel (vulkan_pt/kernel_transplant.py) and
+shader's MIS, transplanted verbatim into a compute kernel (vulkan_pt/harness/transplant.py) and
 checked against fresh evaluations of the light and BRDF pdfs at 200k random shading points
-(vulkan_pt/stats/mis_checks.py)."""
+(oracle/shader_checks/mis_checks.py)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from ss_helpers import mutants
 
-from vulkan_pt.kernel_harness import MisKernels, ShadingMisKernels
-from vulkan_pt.stats import mis_checks
+from oracle.shader_checks import mis_checks
+from vulkan_pt.harness.kernels import MisKernels, ShadingMisKernels
 
 
 @pytest.fixture(scope="module")

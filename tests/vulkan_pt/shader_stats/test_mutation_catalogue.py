@@ -7,8 +7,8 @@ from __future__ import annotations
 import pytest
 from ss_helpers import TEST_IDS
 
-from vulkan_pt.kernel_harness import compile_kernel
-from vulkan_pt.mutations import MUTATIONS, MutationError, apply, mutated_shader_dir
+from vulkan_pt.harness.kernels import compile_kernel
+from vulkan_pt.harness.mutations import MUTATIONS, MutationError, apply, mutated_shader_dir
 
 KERNELS = ("brdf", "env", "random", "mis", "shading_mis")
 

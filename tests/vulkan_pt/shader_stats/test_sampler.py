@@ -1,4 +1,4 @@
-"""The path tracer's random numbers through include/random.glsl (vulkan_pt/stats/
+"""The path tracer's random numbers through include/random.glsl (oracle/shader_checks/
 sampler_checks.py): uniformity per dimension across pixels and across frames (chi-square, one
 family level 0.01 per test, Šidák over its dimensions x samplers x indices), the [0, 1) range
 at extreme indices and seeds, and GLSL Sobol against the host table and scipy."""
@@ -8,8 +8,8 @@ from __future__ import annotations
 import pytest
 from ss_helpers import mutants
 
-from vulkan_pt.kernel_harness import RandomKernels
-from vulkan_pt.stats import sampler_checks
+from oracle.shader_checks import sampler_checks
+from vulkan_pt.harness.kernels import RandomKernels
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ Grid (issue 4): roughness {1e-3, 0.01, 0.05, 0.2, 0.5, 1} x incident theta {0, 3
   have the same sampler (p_spec = 0.99 whatever the colour), so one metal suffices here; the
   albedo tests use more colours.
 
-Domain and bins (vulkan_pt/stats/lobe_domain.py). Mitsuba's SphericalDomain would put a lobe
+Domain and bins (oracle/shader_checks/lobe_domain.py). Mitsuba's SphericalDomain would put a lobe
 of alpha = 1e-4 into one cell, so each point gets a :class:`LobeDomain` centred on its lobe's
 axis (the normal for "diffuse", the mirror direction otherwise), logarithmic in the angle from
 it and elliptical in azimuth, with widths sigma1 = 2 alpha in the plane of incidence and
@@ -48,9 +48,9 @@ from pathlib import Path
 
 import numpy as np
 
-from vulkan_pt.kernel_harness import BrdfKernels, BrdfMaterial
-from vulkan_pt.stats.chi2 import Chi2Result, dump_tables, pearson, sidak
-from vulkan_pt.stats.lobe_domain import CellBins, CoreBins, LobeDomain
+from oracle.shader_checks.lobe_domain import CellBins, CoreBins, LobeDomain
+from oracle.stats.chi2 import Chi2Result, dump_tables, pearson, sidak
+from vulkan_pt.harness.kernels import BrdfKernels, BrdfMaterial
 
 ROUGHNESS = (1e-3, 0.01, 0.05, 0.2, 0.5, 1.0)
 THETA_DEG = (0.0, 30.0, 60.0, 85.0, 89.5)

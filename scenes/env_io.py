@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.model import EnvMap
+from scenes.errors import InputError
+from scenes.model import EnvMap
 
 MAX_WIDTH = 16384
 MAX_HEIGHT = 8192

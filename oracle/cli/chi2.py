@@ -1,5 +1,5 @@
 """`vpt chi2`: the BRDF sampling chi-square grid on the GLSL itself (lavapipe compute kernels),
-the same code as tests/vulkan_pt/shader_stats (vulkan_pt/stats/chi2_grid.py).
+the same code as tests/vulkan_pt/shader_stats (oracle/shader_checks/chi2_grid.py).
 
 With no filter it runs the whole grid. The Šidák correction always spans the whole grid (185
 points at family level 0.01, unless --alpha), so a filtered run judges its points exactly as
@@ -14,7 +14,14 @@ import json
 import sys
 from pathlib import Path
 
-from vulkan_pt.stats.chi2_grid import ALPHA, GridConfig, PointResult, full_grid, run_grid, select
+from oracle.shader_checks.chi2_grid import (
+    ALPHA,
+    GridConfig,
+    PointResult,
+    full_grid,
+    run_grid,
+    select,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,7 +56,7 @@ def _line(r: PointResult) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from vulkan_pt.kernel_harness import BrdfKernels
+    from vulkan_pt.harness.kernels import BrdfKernels
     from vulkan_pt.renderer import open_context
 
     grid = full_grid()

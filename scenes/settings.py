@@ -6,8 +6,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.model import Scene
+from scenes.errors import InputError
+from scenes.model import Scene
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""Python API over the compute kernels in ``vulkan_pt/kernels/``: the path tracer's GLSL (BRDF
+"""Python API over the compute kernels in ``vulkan_pt/harness/glsl/``: the path tracer's GLSL (BRDF
 lobes, environment alias table, random numbers, MIS) evaluated on numpy arrays on lavapipe.
 
 Staging. The kernels ``#include "include/brdf.glsl"`` etc. relative to themselves. For a shader
@@ -6,7 +6,7 @@ directory D (default ``vulkan_pt/shaders``; tests pass mutated copies) the harne
 staging directory (under the SPIR-V cache root, one per D) holding copies of the kernel files,
 a symlink ``include -> D/include`` (so glslang compiles D's very files, not copies of them),
 and ``transplant/*.glsl`` cut verbatim from D's stage files by
-:mod:`vulkan_pt.kernel_transplant`. SPIR-V is cached by content
+:mod:`vulkan_pt.harness.transplant`. SPIR-V is cached by content
 (:func:`vulkan_pt.shader_compiler.compile_glsl`), so restaging costs nothing.
 
 Arrays: every argument broadcasts against the others (numpy rules); results are float32 /
@@ -27,11 +27,11 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from vulkan_pt.errors import InputError
-from vulkan_pt.kernel_transplant import write_transplants
+from scenes.errors import InputError
+from vulkan_pt.harness.transplant import write_transplants
 from vulkan_pt.shader_compiler import DEFAULT_SHADER_DIR, cache_dir, compile_glsl
 
-KERNEL_DIR = Path(__file__).resolve().parent / "kernels"
+KERNEL_DIR = Path(__file__).resolve().parent / "glsl"
 LOCAL_SIZE = 64
 MAX_GROUPS_X = 32768  # below every device's maxComputeWorkGroupCount[0] (>= 65535)
 LOBES = ("combined", "specular", "diffuse")
@@ -219,8 +219,8 @@ class EnvTable:
     def from_pixels(cls, pixels: np.ndarray, rotation_deg: float = 0.0,
                     scale: float = 1.0) -> EnvTable:
         """The renderer's weights (gpu_scene.env_sampling_weights) for an (H, W, 3) map."""
+        from scenes.model import EnvMap
         from vulkan_pt.gpu_scene import env_sampling_weights
-        from vulkan_pt.scene.model import EnvMap
 
         pixels = np.ascontiguousarray(pixels, dtype=np.float32)
         weights = env_sampling_weights(EnvMap(pixels)).reshape(pixels.shape[:2])

@@ -89,7 +89,7 @@ def closesthit_snippet(src: str, where: str = "closesthit.rchit") -> str:
     nee = braced_statement(src, NEE_MARKER, where)
     cont = rest_of_enclosing_block(src, CONTINUATION_MARKER, where)
     return (
-        f"// Generated from {where} by vulkan_pt/kernel_transplant.py: do not edit.\n"
+        f"// Generated from {where} by vulkan_pt/harness/transplant.py: do not edit.\n"
         f"{direction_valid}\n\n"
         f"void transplant_env_nee() {{\n  {_replace_builtins(nee)}\n}}\n\n"
         f"void transplant_continuation() {{\n  {_replace_builtins(cont)}}}\n"
@@ -99,7 +99,7 @@ def closesthit_snippet(src: str, where: str = "closesthit.rchit") -> str:
 def miss_snippet(src: str, where: str = "miss.rmiss") -> str:
     body = block_body(src, MISS_MAIN_MARKER, where)
     return (
-        f"// Generated from {where} by vulkan_pt/kernel_transplant.py: do not edit.\n"
+        f"// Generated from {where} by vulkan_pt/harness/transplant.py: do not edit.\n"
         f"void transplant_miss() {{{_replace_builtins(body)}}}\n"
     )
 
@@ -112,7 +112,7 @@ def dims_snippet(src: str, where: str = "include/bindings.glsl") -> str:
         if needed not in names:
             raise TransplantError(f"{where}: no {needed} definition found")
     return (
-        f"// Generated from {where} by vulkan_pt/kernel_transplant.py: do not edit.\n"
+        f"// Generated from {where} by vulkan_pt/harness/transplant.py: do not edit.\n"
         + "\n".join(lines)
         + "\n"
     )

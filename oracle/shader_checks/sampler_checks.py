@@ -23,10 +23,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import qmc
 
-from vulkan_pt.kernel_harness import RandomKernels
+from oracle.stats.checks import CheckResult
+from oracle.stats.chi2 import pearson, sidak
+from vulkan_pt.harness.kernels import RandomKernels
 from vulkan_pt.sampler import SOBOL_DIMS, sobol_direction_numbers, sobol_points_uint32
-from vulkan_pt.stats.checks import CheckResult
-from vulkan_pt.stats.chi2 import pearson, sidak
 
 DIMS = np.arange(SOBOL_DIMS + 8)  # every Sobol dimension and a few PCG ones beyond
 SEED_KEY = 0x5EED1234

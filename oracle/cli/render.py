@@ -10,10 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from vulkan_pt.cli import add_scene_options, write_json
-from vulkan_pt.commands.common import resolve
-from vulkan_pt.errors import InputError
-from vulkan_pt.imageio import git_revision, write_exr, write_png_preview
+from oracle.cli.common import add_scene_options, resolve, write_json
+from oracle.imageio import git_revision, write_exr, write_png_preview
+from scenes.errors import InputError
 from vulkan_pt.renderer import SAMPLERS, PassOptions, Renderer
 
 REPO = Path(__file__).resolve().parents[2]

@@ -15,10 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vulkan_pt.kernel_harness import BrdfKernels, BrdfMaterial
-from vulkan_pt.stats.checks import CheckResult
-from vulkan_pt.stats.chi2 import sidak_z
-from vulkan_pt.stats.chi2_grid import (
+from oracle.shader_checks.chi2_grid import (
     COLOURS,
     ROUGHNESS,
     THETA_DEG,
@@ -28,6 +25,9 @@ from vulkan_pt.stats.chi2_grid import (
     bins_for,
     lobe_integrals,
 )
+from oracle.stats.checks import CheckResult
+from oracle.stats.chi2 import sidak_z
+from vulkan_pt.harness.kernels import BrdfKernels, BrdfMaterial
 
 # float32 evaluation of the same expressions at the same inputs: a few ulps (the kernel and
 # the sampler are separate compilations, so contraction into FMAs may differ).

@@ -1,4 +1,5 @@
-"""`vpt export` and `vpt reference`: the Mitsuba side's two subcommands (wired by vulkan_pt.cli)."""
+"""`vpt export` and `vpt reference`: the Mitsuba side's two commands. Both are always listed;
+without the mitsuba package they say so (exit 3) instead of vanishing from the CLI."""
 
 from __future__ import annotations
 
@@ -6,12 +7,12 @@ import argparse
 import json
 from pathlib import Path
 
-from vulkan_pt.errors import InputError
+from oracle.cli.common import add_scene_options, require, resolve
+from oracle.imageio import write_exr
+from scenes.errors import InputError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from vulkan_pt.cli import add_scene_options
-
     exp = subparsers.add_parser(
         "export",
         help="export a scene to a Mitsuba 3 XML file (stock plugins, PLY, EXR)",
@@ -49,8 +50,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_export(args: argparse.Namespace) -> int:
+    require("mitsuba", "vpt export")
     from reference.exporter import export_xml
-    from vulkan_pt.commands.common import resolve
 
     loaded = resolve(args)
     path = export_xml(loaded.scene, loaded.settings, args.output)
@@ -59,8 +60,8 @@ def run_export(args: argparse.Namespace) -> int:
 
 
 def run_reference(args: argparse.Namespace) -> int:
+    require("mitsuba", "vpt reference")
     from reference.ground_truth import render_reference
-    from vulkan_pt.commands.common import resolve
 
     if args.replicates < 2:
         raise InputError(None, f"--replicates {args.replicates}: need >= 2")
@@ -86,8 +87,6 @@ def run_reference(args: argparse.Namespace) -> int:
 
 
 def _write_exr(path: Path, result, scene) -> None:
-    from vulkan_pt.imageio import write_exr
-
     header = {
         "vpt_kind": "mitsuba-reference",
         "vpt_scene": str(scene.source) if scene.source else "",

@@ -9,11 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
-from vulkan_pt.cli import DEFAULT_SCENE, write_json
+from oracle.cli.common import DEFAULT_SCENE, write_json
+from scenes import load_scene
+from scenes.model import Camera, Instance, Material, Mesh, Scene
+from scenes.settings import RenderSettings
 from vulkan_pt.renderer import PassOptions, Renderer
-from vulkan_pt.scene import load_scene
-from vulkan_pt.scene.model import Camera, Instance, Material, Mesh, Scene
-from vulkan_pt.scene.settings import RenderSettings
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vulkan_pt.kernel_harness import EnvKernels, EnvTable
-from vulkan_pt.stats.checks import CheckResult
-from vulkan_pt.stats.chi2 import pearson
+from oracle.stats.checks import CheckResult
+from oracle.stats.chi2 import pearson
+from vulkan_pt.harness.kernels import EnvKernels, EnvTable
 
 PDF_INTEGRAL_ATOL = 1e-5  # texel-aligned Gauss-Legendre of a piecewise-constant integrand
 POINTWISE_RTOL = 1e-5

@@ -21,8 +21,8 @@ from urllib.parse import unquote
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-from vulkan_pt.errors import InputError
-from vulkan_pt.scene.model import (
+from scenes.errors import InputError
+from scenes.model import (
     AlphaMode,
     Camera,
     DirectionalLight,
@@ -33,7 +33,7 @@ from vulkan_pt.scene.model import (
     Texture,
     TextureRef,
 )
-from vulkan_pt.scene.tangents import uv_tangents
+from scenes.tangents import uv_tangents
 
 SUPPORTED_EXTENSIONS = frozenset({"KHR_lights_punctual", "KHR_materials_emissive_strength"})
 MAX_TEXTURE_SIDE = 16384

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from vulkan_pt.errors import InputError
+from scenes.errors import InputError
 
 MAX_IMAGE_SIDE = 16384
 

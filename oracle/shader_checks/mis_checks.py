@@ -1,5 +1,5 @@
 """MIS checks: the power heuristic itself, and the closest-hit / miss code that feeds it,
-transplanted verbatim (kernels/shading_mis.comp, vulkan_pt.kernel_transplant).
+transplanted verbatim (kernels/shading_mis.comp, vulkan_pt.harness.transplant).
 
 - weights sum: power_heuristic(a, b) + power_heuristic(b, a) = 1 wherever a, b > 0, over pdfs
   from 1e-30 to 1e30; and at the env-NEE directions of random shading points, the weight the
@@ -16,15 +16,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from vulkan_pt.kernel_harness import (
+from oracle.shader_checks import env_checks
+from oracle.stats.checks import CheckResult
+from vulkan_pt.harness.kernels import (
     BrdfMaterial,
     EnvTable,
     MisKernels,
     ShadingInputs,
     ShadingMisKernels,
 )
-from vulkan_pt.stats import env_checks
-from vulkan_pt.stats.checks import CheckResult
 
 SUM_ATOL = 1e-6  # float32 1 / (1 + r^2) twice
 RTOL = 1e-4  # the same float32 expressions, evaluated along two code paths

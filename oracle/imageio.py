@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from vulkan_pt.errors import InputError
+from scenes.errors import InputError
 
 # Attributes OpenEXR writes itself; callers' string attributes must not shadow them.
 _RESERVED = frozenset(

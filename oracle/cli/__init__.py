@@ -1,0 +1,1 @@
+"""The `vpt` command line: one module per command, each calling the layers below."""
