@@ -1,14 +1,14 @@
 """Reference renders: K independent Mitsuba replicates -> mean and variance of the mean, cached.
 
 Seeds: replicate k of a request with ``settings.seed = s`` renders with Mitsuba seed
-``(s * 1000003 + k) mod 2**32``. A replicate too large for one wavefront is rendered in passes;
+``oracle.stats.replicates.replicate_seed(s, k, "mitsuba")`` = ``(s * 1000003 + k) mod 2**32``. A
+replicate too large for one wavefront is rendered in passes;
 pass p > 0 uses the seed ``uint32(sha256("vpt-reference:{replicate seed}:{p}")[:4], little)``.
 Each replicate takes ``settings.spp`` samples per pixel, so the mean averages K * spp.
 
-Statistics are in linear radiance. ``variance_of_mean`` is the unbiased sample variance of the
-K replicate images divided by K, per pixel and channel. Pixels with a NaN / Inf channel or a
-negative channel are counted per replicate and reported; nothing is dropped or clamped (a NaN
-in a replicate makes that pixel's mean NaN, which downstream tests must see).
+The result is the statistics core's ReplicateResult (linear radiance; moments and NaN / Inf /
+negative counts defined there); ``info`` holds the variant, Mitsuba's version, the cache key,
+whether it was a cache hit, and the settings.
 """
 
 from __future__ import annotations
@@ -17,48 +17,18 @@ import hashlib
 import json
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
-from oracle.stats.replicates import replicate_moments
+from oracle.stats.replicates import ReplicateResult, replicate_seed
 from scenes.errors import InputError
 from scenes.model import Scene
 from scenes.settings import RenderSettings
 
-SEED_STRIDE = 1_000_003
 MAX_SAMPLES_PER_PASS = 1 << 24  # lanes of one Mitsuba wavefront (memory, not speed)
-CACHE_FORMAT = "1"
-
-
-@dataclass
-class ReferenceResult:
-    mean: np.ndarray  # (H, W, 3) float64
-    variance_of_mean: np.ndarray  # (H, W, 3) float64
-    replicate_means: np.ndarray  # (K, H, W, 3) float32, each over spp samples
-    wall_times: list[float]  # seconds per replicate (as rendered, not as loaded from cache)
-    spp: int  # per replicate
-    replicates: int
-    variant: str
-    seeds: list[int]  # Mitsuba seed of each replicate's first pass
-    nonfinite_pixels: list[int]  # per replicate: pixels with a NaN or Inf channel
-    negative_pixels: list[int]  # per replicate: pixels with a negative channel
-    mitsuba_version: str
-    cache_key: str
-    cache_hit: bool = False
-    settings: dict = field(default_factory=dict)
-
-    def summary(self) -> dict:
-        """Everything but the images, JSON-ready."""
-        d = asdict(self)
-        for key in ("mean", "variance_of_mean", "replicate_means"):
-            d.pop(key)
-        return d
-
-
-def replicate_seed(seed: int, k: int) -> int:
-    return (seed * SEED_STRIDE + k) % (1 << 32)
+CACHE_FORMAT = "2"
 
 
 def pass_seed(rep_seed: int, p: int) -> int:
@@ -138,33 +108,35 @@ def cache_key(scene: Scene, settings: RenderSettings, replicates: int, variant: 
 # ---------------------------------------------------------------------- cache files
 
 
-def _load_cached(cache_dir: Path, key: str) -> ReferenceResult | None:
+def _load_cached(cache_dir: Path, key: str) -> ReplicateResult | None:
     npz, meta = cache_dir / f"{key}.npz", cache_dir / f"{key}.json"
     if not (npz.is_file() and meta.is_file()):
         return None
     try:
         info = json.loads(meta.read_text())
         with np.load(npz) as arrays:
-            images = {k: arrays[k] for k in ("mean", "variance_of_mean", "replicate_means")}
-        info["cache_hit"] = True
-        return ReferenceResult(**images, **info)
+            images = {k: arrays[k] for k in ("mean", "variance_of_mean", "images")}
+        info.pop("replicates", None)
+        result = ReplicateResult(**images, **info)
     except (OSError, ValueError, KeyError, TypeError):
         return None  # a torn or foreign file: render again and overwrite it
+    result.info["cache_hit"] = True
+    return result
 
 
-def _store(cache_dir: Path, result: ReferenceResult) -> None:
+def _store(cache_dir: Path, result: ReplicateResult) -> None:
     cache_dir.mkdir(parents=True, exist_ok=True)
-    key = result.cache_key
+    key = result.info["cache_key"]
     tmp_npz = cache_dir / f".{key}.{os.getpid()}.npz"
     tmp_json = cache_dir / f".{key}.{os.getpid()}.json"
     np.savez_compressed(
         tmp_npz,
         mean=result.mean,
         variance_of_mean=result.variance_of_mean,
-        replicate_means=result.replicate_means,
+        images=result.images,
     )
     info = result.summary()
-    info.pop("cache_hit")
+    info["info"] = {k: v for k, v in info["info"].items() if k != "cache_hit"}
     tmp_json.write_text(json.dumps(info, indent=1, sort_keys=True))
     # npz first, json last: a reader finds the json only once both are complete
     os.replace(tmp_npz, cache_dir / f"{key}.npz")
@@ -196,7 +168,7 @@ def render_reference(
     replicates: int = 4,
     cache_dir: Path | None = None,
     use_cache: bool = True,
-) -> ReferenceResult:
+) -> ReplicateResult:
     """Render (or load from the cache) K = ``replicates`` independent Mitsuba replicates."""
     from reference.exporter import export_dict
     from reference.mitsuba_env import init_mitsuba
@@ -215,33 +187,22 @@ def render_reference(
             return cached
 
     mi_scene = mi.load_dict(export_dict(scene, settings))
-    images, walls, seeds, nonfinite, negative = [], [], [], [], []
+    images, walls, seeds = [], [], []
     for k in range(replicates):
-        seed = replicate_seed(settings.seed, k)
+        seed = replicate_seed(settings.seed, k, "mitsuba")
         start = time.perf_counter()
-        image = _render_replicate(mi_scene, settings, seed)
+        images.append(_render_replicate(mi_scene, settings, seed))
         walls.append(time.perf_counter() - start)
         seeds.append(seed)
-        nonfinite.append(int(np.count_nonzero(~np.isfinite(image).all(axis=-1))))
-        negative.append(int(np.count_nonzero((image < 0).any(axis=-1))))
-        images.append(image)
-    stack = np.stack(images)
-    mean, variance_of_mean = replicate_moments(stack)  # NaN pixels stay NaN (counted above)
-    result = ReferenceResult(
-        mean=mean,
-        variance_of_mean=variance_of_mean,
-        replicate_means=stack.astype(np.float32),
-        wall_times=walls,
-        spp=settings.spp,
-        replicates=replicates,
-        variant=variant,
-        seeds=seeds,
-        nonfinite_pixels=nonfinite,
-        negative_pixels=negative,
-        mitsuba_version=mi.__version__,
-        cache_key=key,
-        cache_hit=False,
-        settings=settings.to_json(),
+    result = ReplicateResult.from_images(
+        "mitsuba", images, seeds, settings.spp, walls,
+        info={
+            "variant": variant,
+            "mitsuba_version": mi.__version__,
+            "cache_key": key,
+            "cache_hit": False,
+            "settings": settings.to_json(),
+        },
     )
     if use_cache:
         _store(cache_dir, result)

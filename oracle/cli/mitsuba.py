@@ -80,8 +80,8 @@ def run_reference(args: argparse.Namespace) -> int:
     bad = sum(result.nonfinite_pixels)
     print(
         f"reference {args.scene}: {result.replicates} x {result.spp} spp, "
-        f"{'cache hit' if result.cache_hit else f'{sum(result.wall_times):.2f} s'}, "
-        f"{result.variant}, {bad} non-finite pixel(s)"
+        f"{'cache hit' if result.info['cache_hit'] else f'{sum(result.seconds):.2f} s'}, "
+        f"{result.info['variant']}, {bad} non-finite pixel(s)"
     )
     return 0
 
@@ -90,13 +90,13 @@ def _write_exr(path: Path, result, scene) -> None:
     header = {
         "vpt_kind": "mitsuba-reference",
         "vpt_scene": str(scene.source) if scene.source else "",
-        "vpt_variant": result.variant,
-        "vpt_mitsuba_version": result.mitsuba_version,
+        "vpt_variant": result.info["variant"],
+        "vpt_mitsuba_version": result.info["mitsuba_version"],
         "vpt_spp_per_replicate": str(result.spp),
         "vpt_replicates": str(result.replicates),
         "vpt_seeds": ",".join(str(s) for s in result.seeds),
-        "vpt_settings": json.dumps(result.settings, sort_keys=True),
-        "vpt_cache_key": result.cache_key,
+        "vpt_settings": json.dumps(result.info["settings"], sort_keys=True),
+        "vpt_cache_key": result.info["cache_key"],
         "vpt_nonfinite_pixels": ",".join(str(n) for n in result.nonfinite_pixels),
     }
     write_exr(

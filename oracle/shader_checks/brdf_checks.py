@@ -26,7 +26,7 @@ from oracle.shader_checks.chi2_grid import (
     lobe_integrals,
 )
 from oracle.stats.checks import CheckResult
-from oracle.stats.chi2 import sidak_z
+from oracle.stats.corrections import sidak_z
 from vulkan_pt.harness.kernels import BrdfKernels, BrdfMaterial
 
 # float32 evaluation of the same expressions at the same inputs: a few ulps (the kernel and

@@ -49,7 +49,8 @@ from pathlib import Path
 import numpy as np
 
 from oracle.shader_checks.lobe_domain import CellBins, CoreBins, LobeDomain
-from oracle.stats.chi2 import Chi2Result, dump_tables, pearson, sidak
+from oracle.stats.chi2 import Chi2Result, dump_tables, pearson
+from oracle.stats.corrections import sidak
 from vulkan_pt.harness.kernels import BrdfKernels, BrdfMaterial
 
 ROUGHNESS = (1e-3, 0.01, 0.05, 0.2, 0.5, 1.0)

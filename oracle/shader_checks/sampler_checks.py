@@ -24,7 +24,8 @@ import numpy as np
 from scipy.stats import qmc
 
 from oracle.stats.checks import CheckResult
-from oracle.stats.chi2 import pearson, sidak
+from oracle.stats.chi2 import pearson
+from oracle.stats.corrections import sidak
 from vulkan_pt.harness.kernels import RandomKernels
 from vulkan_pt.sampler import SOBOL_DIMS, sobol_direction_numbers, sobol_points_uint32
 

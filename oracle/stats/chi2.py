@@ -19,16 +19,6 @@ from scipy import stats
 POOL_THRESHOLD = 5.0
 
 
-def sidak(alpha: float, n_tests: int) -> float:
-    """Per-test level giving family-wise level ``alpha`` over ``n_tests`` independent tests."""
-    return 1.0 - (1.0 - alpha) ** (1.0 / max(1, n_tests))
-
-
-def sidak_z(alpha: float, n_tests: int) -> float:
-    """Two-sided normal quantile for a per-test Šidák level (for z-tests of MC estimates)."""
-    return float(stats.norm.isf(0.5 * sidak(alpha, n_tests)))
-
-
 @dataclass
 class Chi2Result:
     statistic: float

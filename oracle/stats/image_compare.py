@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
+from oracle.stats.corrections import sidak
+
 VAR_FLOOR = 1e-20
 # Replicate spreads below float32 rounding of the mean are no noise to test against: such values
 # (a directly seen constant env, summed in different orders by two renderers) must agree
@@ -76,11 +78,11 @@ def compare(
     noisy_all = sel & (var > VAR_FLOOR + (REL_NOISE_FLOOR * scale) ** 2)
     n = int(noisy_all.sum())
     t = np.abs(diff_all[noisy_all]) / np.sqrt(var[noisy_all])
-    per_value = 1.0 - (1.0 - alpha) ** (1.0 / max(n, 1))
+    per_value = sidak(alpha, n)
     t_thr = float(stats.t.ppf(1.0 - per_value / 2.0, dof))
     # Channels of one pixel share paths (correlated): one aggregate per channel, Sidak over them.
     channels = a.shape[-1] if a.ndim == 3 else 1
-    per_channel = 1.0 - (1.0 - alpha) ** (1.0 / channels)
+    per_channel = sidak(alpha, channels)
     z_thr = float(stats.norm.ppf(1.0 - per_channel / 2.0))
     agg_z = 0.0
     for c in range(channels):

@@ -63,7 +63,7 @@ def test_max_depth_is_bounces_plus_one(renders):
     from reference.exporter import export_dict
 
     for b, result in renders.items():
-        assert result.settings["max_bounces"] == b
+        assert result.info["settings"]["max_bounces"] == b
     scene_dict = export_dict(ref_helpers.furnace_scene(), RenderSettings(4, 4, 1, max_bounces=3))
     assert scene_dict["integrator"]["max_depth"] == 4
     assert scene_dict["integrator"]["rr_depth"] > 4

@@ -56,9 +56,10 @@ def test_reference_writes_exr_and_json(tmp_path):
     ]
     assert run(argv) == 0
     info = json.loads(js.read_text())
-    assert info["replicates"] == 2 and info["spp"] == 4 and not info["cache_hit"]
-    assert info["nonfinite_pixels"] == [0, 0] and len(info["wall_times"]) == 2
-    assert info["settings"]["max_bounces"] == 1 and info["variant"]
+    assert info["replicates"] == 2 and info["spp"] == 4 and not info["info"]["cache_hit"]
+    assert info["nonfinite_pixels"] == [0, 0] and len(info["seconds"]) == 2
+    assert info["renderer"] == "mitsuba"
+    assert info["info"]["settings"]["max_bounces"] == 1 and info["info"]["variant"]
 
     from oracle.imageio import read_exr, read_exr_channels
 
@@ -69,9 +70,9 @@ def test_reference_writes_exr_and_json(tmp_path):
     assert read_exr_channels(out)["variance_of_mean"].shape == (8, 12, 3)
 
     assert run(argv) == 0  # again: from the cache
-    assert json.loads(js.read_text())["cache_hit"]
+    assert json.loads(js.read_text())["info"]["cache_hit"]
     assert run([*argv, "--no-cache"]) == 0
-    assert not json.loads(js.read_text())["cache_hit"]
+    assert not json.loads(js.read_text())["info"]["cache_hit"]
 
 
 def test_export_writes_xml(tmp_path):

@@ -31,7 +31,7 @@ def reference(tmp_path: Path, manifest: Path, tag: str) -> dict:
     code = main(["reference", str(manifest), *SMALL, "-o", str(tmp_path / f"{tag}.exr"),
                  "--json", str(out)])
     assert code == 0
-    return json.loads(out.read_text())
+    return json.loads(out.read_text())["info"]
 
 
 def test_cache_hit_then_a_changed_texture_invalidates(tmp_path, monkeypatch):

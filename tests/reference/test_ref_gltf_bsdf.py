@@ -12,6 +12,7 @@ import pytest
 from mitsuba.chi2 import ChiSquareTest, SphericalDomain
 from ref_albedo import gltf_f
 
+from oracle.stats.corrections import sidak
 from reference import gltf_bsdf
 from reference.bsdf_probe import Probe, bsdf_from, chi2_functions, direction, uniform_samples
 from reference.exporter import _bitmap_texture
@@ -120,7 +121,7 @@ def test_chi2_sampler_matches_pdf(roughness, metallic, theta):
     probe = Probe(bsdf_from(params(roughness, metallic)), direction(theta, 20.0))
     chi2 = run_chi2(probe)
     assert chi2.p_value is not None and not chi2.fail, chi2.messages
-    assert chi2.p_value > 1.0 - (1.0 - 0.01) ** (1.0 / len(CHI2_CASES)), chi2.messages
+    assert chi2.p_value > sidak(0.01, len(CHI2_CASES)), chi2.messages
 
 
 def test_chi2_rejects_a_scaled_pdf():

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 import ref_helpers
 
+from oracle.stats.replicates import replicate_seed
 from reference import ground_truth
-from reference.ground_truth import render_reference, replicate_seed
+from reference.ground_truth import render_reference
 from scenes.errors import InputError
 from scenes.model import Camera, Material
 from scenes.settings import RenderSettings
@@ -35,26 +36,26 @@ def lit_scene(tmp_path, content: bytes = b"v1"):
 
 def test_replicates_have_distinct_seeds_and_an_unbiased_variance(tmp_path):
     res = render_reference(lit_scene(tmp_path), SETTINGS, replicates=5, cache_dir=tmp_path)
-    assert res.seeds == [replicate_seed(0, k) for k in range(5)] == [0, 1, 2, 3, 4]
-    assert res.replicate_means.shape == (5, 8, 8, 3)
-    assert len({r.tobytes() for r in res.replicate_means}) == 5
-    stack = res.replicate_means.astype(np.float64)
+    assert res.seeds == [replicate_seed(0, k, "mitsuba") for k in range(5)] == [0, 1, 2, 3, 4]
+    assert res.images.shape == (5, 8, 8, 3)
+    assert len({r.tobytes() for r in res.images}) == 5
+    stack = res.images.astype(np.float64)
     np.testing.assert_allclose(res.mean, stack.mean(0), rtol=1e-6)
     np.testing.assert_allclose(res.variance_of_mean, stack.var(0, ddof=1) / 5, rtol=1e-4)
-    assert res.spp == 16 and res.replicates == 5 and len(res.wall_times) == 5
+    assert res.spp == 16 and res.replicates == 5 and len(res.seconds) == 5
     assert res.nonfinite_pixels == [0] * 5 and res.negative_pixels == [0] * 5
-    assert replicate_seed(3, 2) == 3 * 1_000_003 + 2
+    assert replicate_seed(3, 2, "mitsuba") == 3 * 1_000_003 + 2
 
 
 def test_second_request_is_a_cache_hit(tmp_path):
     scene = lit_scene(tmp_path)
     first = render_reference(scene, SETTINGS, replicates=3, cache_dir=tmp_path / "c")
     second = render_reference(scene, SETTINGS, replicates=3, cache_dir=tmp_path / "c")
-    assert not first.cache_hit and second.cache_hit
-    assert second.cache_key == first.cache_key
+    assert not first.info["cache_hit"] and second.info["cache_hit"]
+    assert second.info["cache_key"] == first.info["cache_key"]
     np.testing.assert_array_equal(second.mean, first.mean)
     np.testing.assert_array_equal(second.variance_of_mean, first.variance_of_mean)
-    assert second.wall_times == first.wall_times and second.seeds == first.seeds
+    assert second.seconds == first.seconds and second.seeds == first.seeds
     assert sorted(p.suffix for p in (tmp_path / "c").iterdir()) == [".json", ".npz"]
 
 
@@ -88,17 +89,17 @@ def test_changing_a_file_renders_again(tmp_path):
     render_reference(scene, SETTINGS, replicates=2, cache_dir=tmp_path / "c")
     scene.files[0].write_bytes(b"touched")
     again = render_reference(scene, SETTINGS, replicates=2, cache_dir=tmp_path / "c")
-    assert not again.cache_hit
+    assert not again.info["cache_hit"]
     scene.env.pixels = np.full_like(scene.env.pixels, 2.0)
     changed = render_reference(scene, SETTINGS, replicates=2, cache_dir=tmp_path / "c")
-    assert not changed.cache_hit
+    assert not changed.info["cache_hit"]
     assert changed.mean[0, 0, 0] == pytest.approx(2.0)  # directly seen env, exactly
 
 
 def test_no_cache_neither_reads_nor_writes(tmp_path):
     scene = lit_scene(tmp_path)
     res = render_reference(scene, SETTINGS, replicates=2, cache_dir=tmp_path / "c", use_cache=False)
-    assert not res.cache_hit and not (tmp_path / "c").exists()
+    assert not res.info["cache_hit"] and not (tmp_path / "c").exists()
 
 
 def test_nonfinite_and_negative_pixels_are_counted_not_dropped(tmp_path, monkeypatch):
@@ -132,7 +133,8 @@ def test_fewer_than_two_replicates_is_an_input_error(tmp_path):
 def test_a_torn_cache_entry_is_rendered_again(tmp_path):
     scene = lit_scene(tmp_path)
     first = render_reference(scene, SETTINGS, replicates=2, cache_dir=tmp_path / "c")
-    (tmp_path / "c" / f"{first.cache_key}.npz").write_bytes(b"not an npz")
+    (tmp_path / "c" / f"{first.info['cache_key']}.npz").write_bytes(b"not an npz")
     again = render_reference(scene, SETTINGS, replicates=2, cache_dir=tmp_path / "c")
-    assert not again.cache_hit
-    assert render_reference(scene, SETTINGS, replicates=2, cache_dir=tmp_path / "c").cache_hit
+    assert not again.info["cache_hit"]
+    third = render_reference(scene, SETTINGS, replicates=2, cache_dir=tmp_path / "c")
+    assert third.info["cache_hit"]

@@ -14,7 +14,7 @@ from ss_mitsuba_albedo import MitsubaAlbedo
 from oracle.shader_checks import brdf_checks
 from oracle.shader_checks.chi2_grid import COLOURS
 from oracle.stats.checks import CheckResult
-from oracle.stats.chi2 import sidak_z
+from oracle.stats.corrections import sidak_z
 from vulkan_pt.harness.kernels import BrdfKernels
 
 SAMPLES = 200_000

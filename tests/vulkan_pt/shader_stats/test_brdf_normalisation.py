@@ -9,7 +9,7 @@ from ss_helpers import mutants
 
 from oracle.shader_checks import brdf_checks
 from oracle.shader_checks.chi2_grid import full_grid, run_point, select
-from oracle.stats.chi2 import sidak
+from oracle.stats.corrections import sidak
 from vulkan_pt.harness.kernels import BrdfKernels
 
 LOBES = ("diffuse", "specular", "combined")

@@ -12,7 +12,7 @@ import pytest
 from ss_helpers import mutants
 
 from oracle.shader_checks import env_checks
-from oracle.stats.chi2 import sidak
+from oracle.stats.corrections import sidak
 from scenes.model import EnvMap
 from vulkan_pt.gpu_scene import env_sampling_weights
 from vulkan_pt.harness.kernels import EnvKernels, EnvTable
