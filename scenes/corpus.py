@@ -32,9 +32,17 @@ class SceneSpec:
     description: str
     env_scale: float = 1.0
     env_rotation_deg: float = 0.0
+    validate: dict[str, int] | None = None  # the CI budget of `vpt validate` (manifest schema)
 
 
 # -- helpers ---------------------------------------------------------------------------------------
+
+
+def _budget(width: int, height: int, *, spp: int, replicates: int, reference_spp: int,
+            reference_replicates: int) -> dict[str, int]:
+    """`vpt validate`'s CI budget: image size, then spp and replicates per side."""
+    return {"width": width, "height": height, "spp": spp, "replicates": replicates,
+            "reference_spp": reference_spp, "reference_replicates": reference_replicates}
 
 
 def _camera(b: GltfBuilder, w: int, h: int, eye: Sequence[float], target: Sequence[float],
@@ -81,7 +89,8 @@ def furnace() -> SceneSpec:
     _camera(b, w, h, (0, 0, 3), (0, 0, -1), 40.0)
     return SceneSpec(
         "furnace", b, pg.env_uniform(32, 16, (1.0, 1.0, 1.0)), w, h, spp=64, max_bounces=8,
-        directional_lights=None, tests=["smoke", "furnace", "image_compare"],
+        directional_lights=None, tests=["smoke", "furnace", "validate"],
+        validate=_budget(64, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
         description="White spheres (metallic 0 top row, 1 bottom row; roughness 0.1, 0.5, 1.0) "
                     "in a uniform white environment, nothing else: energy conservation of the "
                     "BRDF and its sampling. Spheres are children of a scaled group node.")
@@ -109,7 +118,8 @@ def cornell() -> SceneSpec:
     _camera(b, w, h, (0, 1, 3.8), (0, 1, 0), 38.0)
     return SceneSpec(
         "cornell", b, None, w, h, spp=128, max_bounces=4, directional_lights=True,
-        tests=["smoke", "image_compare", "directional"],
+        tests=["smoke", "validate", "directional"],
+        validate=_budget(64, 64, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
         description="Open-front Cornell box (red left, green right, single-sided walls facing "
                     "in) with a glossy dielectric and a gold sphere, lit only by a directional "
                     "light entering through the open front from above; no environment.")
@@ -128,7 +138,8 @@ def env_glossy() -> SceneSpec:
     _camera(b, w, h, (0, 0.25, 4.8), (0, 0, 0), 28.0)
     return SceneSpec(
         "env_glossy", b, pg.env_sky(256, 128, sun_uv=(0.6, 0.3)), w, h, spp=128,
-        max_bounces=3, directional_lights=None, tests=["image_compare", "env_nee"],
+        max_bounces=3, directional_lights=None, tests=["validate", "env_nee"],
+        validate=_budget(64, 32, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
         description="A row of metal GGX spheres, roughness 0.05 (near mirror) to 0.8, under a "
                     "sky gradient with a small sun behind the camera on the left (dynamic range "
                     "> 1e4): env importance sampling, MIS and the GGX lobe. Nodes use matrices.")
@@ -154,7 +165,8 @@ def alpha() -> SceneSpec:
     _camera(b, w, h, (0, 2.2, 3.2), (0, 0.3, -0.5), 42.0)
     return SceneSpec(
         "alpha", b, pg.env_uniform(32, 16, (0.08, 0.09, 0.12)), w, h, spp=128, max_bounces=3,
-        directional_lights=True, tests=["image_compare", "alpha", "directional"],
+        directional_lights=True, tests=["validate", "alpha", "directional"],
+        validate=_budget(48, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
         description="Two double-sided cards on a floor: MASK (checker with round holes, cutoff "
                     "0.5) and BLEND (alpha ramp 0.15-0.95 times factor 0.9, with a hole); a "
                     "directional light from the upper left casts their shadows behind them "
@@ -177,7 +189,8 @@ def normal_map() -> SceneSpec:
     return SceneSpec(
         "normal_map", b, pg.env_sky(128, 64, sun_uv=(0.12, 0.4), sun_radius_deg=4.0), w, h,
         spp=128, max_bounces=3, directional_lights=None,
-        tests=["image_compare", "normal_map", "env_nee"],
+        tests=["validate", "normal_map", "env_nee"],
+        validate=_budget(64, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
         description="A dome-bump normal-mapped floor seen at grazing angles and a normal-mapped "
                     "metal sphere (normal scale 0.6) under a sky with a low sun ahead-right: "
                     "tangent frames, normal-map decoding and the shading-normal consistency "
@@ -216,7 +229,8 @@ def emissive() -> SceneSpec:
     b.add_node("camera", camera=cam, rotation=axis_angle((1, 0, 0), -8.0), parent=rig)
     return SceneSpec(
         "emissive", b, None, w, h, spp=256, max_bounces=4, directional_lights=None,
-        tests=["image_compare", "emissive"],
+        tests=["validate", "emissive"],
+        validate=_budget(64, 64, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
         description="A closed room (camera inside) lit only by a single-sided emissive ceiling "
                     "panel (factor x KHR_materials_emissive_strength 6) and a striped emissive-"
                     "texture sign on the back wall; no env, no lights. The camera is a child "
@@ -234,7 +248,8 @@ def _rosetta_env(name: str, env: np.ndarray, what: str) -> SceneSpec:
     b.add_node("camera", camera=cam)  # identity: at the origin looking along -Z, +Y up
     return SceneSpec(
         name, b, env, w, h, spp=16, max_bounces=1, directional_lights=None,
-        tests=["rosetta", "image_compare", "smoke"],
+        tests=["rosetta", "validate", "smoke"],
+        validate=_budget(64, 32, spp=16, replicates=16, reference_spp=64, reference_replicates=16),
         description=f"{what} The camera sits at the origin looking along -Z (yfov 90 deg, "
                     "aspect 2, so about +-63 deg horizontally); nothing is in view, so the "
                     "image is the env lookup itself: the left half sees u in (0.82, 1), the "
@@ -283,7 +298,8 @@ def rosetta_card() -> SceneSpec:
     return SceneSpec(
         "rosetta_card", b, pg.env_uniform(16, 8, (0.25, 0.25, 0.25)), w, h, spp=64,
         max_bounces=2, directional_lights=True,
-        tests=["rosetta", "image_compare", "normal_map", "directional"],
+        tests=["rosetta", "validate", "normal_map", "directional"],
+        validate=_budget(64, 48, spp=16, replicates=16, reference_spp=64, reference_replicates=16),
         description="Camera / uv / winding / tangent-sign card: a quad with an asymmetric "
                     "texture (red TL, green TR, blue BL, yellow BR quadrants under a black F) "
                     "facing the camera, its x-mirrored instance to the right (negative "
@@ -313,7 +329,8 @@ def default() -> SceneSpec:
     _camera(b, w, h, (0, 1.6, 5.5), (0, 0.45, 0), 32.0)
     return SceneSpec(
         "default", b, pg.env_sky(256, 128, sun_uv=(0.62, 0.28)), w, h, spp=256, max_bounces=4,
-        directional_lights=None, tests=["default", "smoke", "image_compare", "env_nee"],
+        directional_lights=None, tests=["default", "smoke", "validate", "env_nee"],
+        validate=_budget(48, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
         description="The README's main scene: gold, red plastic, blue rough and mirror spheres "
                     "on a checker floor (base colour + metallicRoughness textures) under the "
                     "sky-and-sun env map.")

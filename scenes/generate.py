@@ -34,6 +34,7 @@ def manifest(spec: SceneSpec) -> dict[str, Any]:
         "directional_lights": spec.directional_lights,
         "tests": list(spec.tests),
         "description": spec.description,
+        **({"validate": dict(spec.validate)} if spec.validate is not None else {}),
     }
 
 

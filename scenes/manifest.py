@@ -26,7 +26,11 @@ _SCHEMA: dict[str, tuple[tuple[type, ...], Any]] = {
     "directional_lights": ((bool, type(None)), None),
     "tests": ((list,), []),
     "description": ((str,), ""),
+    "validate": ((dict, type(None)), None),
 }
+# `vpt validate`'s budget for a scene: image size, and per side the spp of one replicate and the
+# number of independent replicates (K >= 2: the variance comes from them).
+_BUDGET_KEYS = ("width", "height", "spp", "replicates", "reference_spp", "reference_replicates")
 _REQUIRED = ("name", "gltf")
 
 
@@ -47,6 +51,17 @@ class Manifest:
     directional_lights: bool | None = None  # None: the default rule (on only without env NEE)
     tests: list[str] = field(default_factory=list)
     description: str = ""
+    validate: ValidateBudget | None = None
+
+
+@dataclass(frozen=True)
+class ValidateBudget:
+    width: int
+    height: int
+    spp: int  # per Vulkan replicate
+    replicates: int
+    reference_spp: int  # per Mitsuba replicate
+    reference_replicates: int
 
 
 def load_manifest(path: Path) -> Manifest:
@@ -96,6 +111,7 @@ def load_manifest(path: Path) -> Manifest:
     if not all(isinstance(t, str) for t in values["tests"]):
         raise InputError(path, "'tests' must be a list of strings")
 
+    budget = _budget(path, values["validate"]) if values["validate"] is not None else None
     gltf = _resolve(path, values["gltf"], "gltf")
     env = _resolve(path, values["env"], "env") if values["env"] is not None else None
     return Manifest(
@@ -112,7 +128,23 @@ def load_manifest(path: Path) -> Manifest:
         directional_lights=values["directional_lights"],
         tests=list(values["tests"]),
         description=values["description"],
+        validate=budget,
     )
+
+
+def _budget(path: Path, raw: dict[str, Any]) -> ValidateBudget:
+    unknown = sorted(set(raw) - set(_BUDGET_KEYS))
+    missing = [k for k in _BUDGET_KEYS if k not in raw]
+    if unknown or missing:
+        raise InputError(path, f"'validate' needs exactly the keys {', '.join(_BUDGET_KEYS)}"
+                         f" (unknown: {unknown or 'none'}, missing: {missing or 'none'})")
+    for key in _BUDGET_KEYS:
+        value = raw[key]
+        low = 2 if key.endswith("replicates") else 1
+        high = MAX_IMAGE_SIDE if key in ("width", "height") else 1 << 20
+        if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
+            raise InputError(path, f"'validate.{key}' {value!r} must be an int in [{low}, {high}]")
+    return ValidateBudget(**{k: raw[k] for k in _BUDGET_KEYS})
 
 
 def _resolve(manifest: Path, relative: str, key: str) -> Path:

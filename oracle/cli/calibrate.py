@@ -1,0 +1,99 @@
+"""`vpt calibrate`: measure the image verdict's false-alarm rate A/A (Vulkan against Vulkan and
+Mitsuba against Mitsuba, disjoint master seeds) and how uniform its p-values are.
+
+Exit status: 0 when the p-values look uniform (KS p above --ks-level for every scene's
+scene-level and tile-level p-values), 1 otherwise, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from oracle.cli.common import require, write_json
+from oracle.verdicts.calibrate import Calibration, calibrate_scene, clopper_pearson
+from oracle.verdicts.validate import SUITE_ALPHA, ValidateOptions, corpus
+from scenes.errors import InputError
+
+KS_LEVEL = 1e-3
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "calibrate",
+        help="A/A runs of the image verdict: measured false-alarm rate and p-value uniformity",
+        description=(
+            "Run the image verdict of `vpt validate` A/A on each scene: the renderer against "
+            "itself with disjoint master seeds, PAIRS times. Reports each scene's false-alarm "
+            "rate at its level with a 95 % Clopper-Pearson interval, the p-value histograms "
+            "and KS tests of the scene, tile and pixel p-values, and the battery's rate (a "
+            "battery run fails when any scene does)."
+        ),
+    )
+    p.add_argument("scenes", nargs="*", type=Path, help="manifests (default: the CI corpus)")
+    p.add_argument("--pairs", type=int, default=20, help="A/A comparisons per scene (default 20)")
+    p.add_argument("--renderer", choices=("vulkan", "mitsuba", "both"), default="both")
+    p.add_argument("--scale", type=float, default=1.0,
+                   help="multiplies both sides' spp of the validate budget (default 1)")
+    p.add_argument("--alpha", type=float, default=SUITE_ALPHA,
+                   help=f"the suite level whose scene shares are calibrated ({SUITE_ALPHA})")
+    p.add_argument("--seed", type=int, default=0, help="calibration master seed offset")
+    p.add_argument("--ks-level", type=float, default=KS_LEVEL,
+                   help=f"uniformity is rejected below this KS p-value (default {KS_LEVEL})")
+    p.add_argument("--json", type=Path, help="write all p-values and figures")
+    p.set_defaults(handler=run)
+
+
+def _line(c: Calibration) -> str:
+    d = c.to_json()
+    lo, hi = d["false_alarm_ci95"]
+    tile, pix = d["tile_uniformity"], d["pixel_uniformity"]
+    return (f"{c.scene:20s} {c.renderer:8s} false alarms {c.false_alarms}/{d['pairs']} "
+            f"[{lo:.3f}, {hi:.3f}] at {c.alpha:.2g}; KS p: scene "
+            f"{d['scene_uniformity']['ks_p']:.3g}, tile {tile['ks_p']:.3g} (n {tile['n']}), "
+            f"pixel {pix['ks_p']:.3g}; pixel p<=0.001: {pix['tails']['0.001']['observed']:.4f}")
+
+
+def run(args: argparse.Namespace) -> int:
+    if not 2 <= args.pairs <= 10_000:
+        raise InputError(None, f"--pairs {args.pairs}: must be in [2, 10000]")
+    if not 0.01 <= args.scale <= 100:
+        raise InputError(None, f"--scale {args.scale}: must be in [0.01, 100]")
+    require("mitsuba", "vpt calibrate")
+    from vulkan_pt.renderer import open_context
+
+    paths = list(args.scenes) or corpus()
+    renderers = ("vulkan", "mitsuba") if args.renderer == "both" else (args.renderer,)
+    opts = ValidateOptions(alpha=args.alpha, master_seed=args.seed, scale=args.scale,
+                           use_cache=False)
+    context = open_context("lavapipe")
+    start = time.perf_counter()
+    results: list[Calibration] = []
+    for path in paths:
+        for renderer in renderers:
+            c = calibrate_scene(path, renderer, args.pairs, opts, context, len(paths),
+                                progress=lambda m: print(f"  {m}", file=sys.stderr, flush=True))
+            results.append(c)
+            print(_line(c), flush=True)
+    battery = {}
+    for renderer in renderers:
+        runs = [c for c in results if c.renderer == renderer]
+        fails = sum(any(c.scene_p[i] <= c.alpha for c in runs) for i in range(args.pairs))
+        battery[renderer] = {"runs": args.pairs, "false_alarms": fails,
+                             "ci95": clopper_pearson(fails, args.pairs)}
+        lo, hi = battery[renderer]["ci95"]
+        print(f"battery ({renderer}, {len(runs)} scenes at suite level {args.alpha:g}): "
+              f"{fails}/{args.pairs} runs with a false alarm [{lo:.3f}, {hi:.3f}]")
+    non_uniform = [c for c in results
+                   if min(c.to_json()["scene_uniformity"]["ks_p"],
+                          c.to_json()["tile_uniformity"]["ks_p"]) < args.ks_level]
+    seconds = time.perf_counter() - start
+    print(f"{len(results) - len(non_uniform)} of {len(results)} calibrations look uniform "
+          f"(KS p >= {args.ks_level:g}) in {seconds:.0f} s")
+    if args.json is not None:
+        write_json(args.json, {"alpha": args.alpha, "pairs": args.pairs, "scale": args.scale,
+                               "seconds": seconds, "battery": battery,
+                               "calibrations": [c.to_json() for c in results]})
+    return 1 if non_uniform else 0

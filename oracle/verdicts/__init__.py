@@ -1,0 +1,1 @@
+"""Verdicts: validate (image level), calibrate (A/A), mutants (the defect catalogue)."""
