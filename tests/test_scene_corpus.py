@@ -81,7 +81,9 @@ def test_regeneration_is_byte_identical(regenerated: Path) -> None:
 @pytest.mark.parametrize("path", MANIFESTS, ids=lambda p: p.stem)
 def test_manifest_schema(path: Path) -> None:
     m = json.loads(path.read_text())
-    assert set(m) == set(MANIFEST_KEYS)
+    assert set(m) - {"validate"} == set(MANIFEST_KEYS)
+    # the CI corpus of `vpt validate`: the tag and the budget go together
+    assert ("validate" in m["tests"]) == ("validate" in m)
     for key, kind in MANIFEST_KEYS.items():
         assert isinstance(m[key], kind), key
         if kind is int:
