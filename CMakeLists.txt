@@ -28,7 +28,10 @@ nanobind_add_module(_core NB_STATIC
   vulkan_pt/cpp/reference_view_pass.cpp
   vulkan_pt/cpp/compute_kernel.cpp
   vulkan_pt/cpp/alias_table.cpp
-  vulkan_pt/cpp/morton.cpp)
+  vulkan_pt/cpp/morton.cpp
+  vulkan_pt/cpp/device_layouts.cpp)
+# host_device.h: the layouts the shaders and the host share, in the shader include directory.
+target_include_directories(_core PRIVATE vulkan_pt/shaders/include)
 target_link_libraries(_core PRIVATE vpt_rhi)
 target_compile_options(_core PRIVATE -Wall -Wextra)
 install(TARGETS _core LIBRARY DESTINATION vulkan_pt)

@@ -1,12 +1,19 @@
-"""Packs the scene model into the flat arrays the C++ pass takes (layouts of bindings.glsl)."""
+"""Packs the scene model into the flat arrays the C++ GpuScene takes.
+
+The layouts are defined once, in ``shaders/include/host_device.h``; the dtypes here mirror them
+and every packing checks them against the sizes and offsets the extension reports
+(``_core.layouts()``), so a drift between numpy and C++ fails loudly instead of shading garbage.
+"""
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
-from scenes.model import EnvMap, Material, Mesh, Scene
+from scenes.model import AlphaMode, EnvMap, Material, Mesh, Scene
 
-VERTEX_FLOATS = 12  # position 3, normal 3, uv 2, tangent 4
+VERTEX_FLOATS = 12  # what pack_vertices writes: position 3, normal 3, uv 2, tangent 4
 LUMINANCE = np.array([0.212671, 0.715160, 0.072169])
 
 MATERIAL_DTYPE = np.dtype(
@@ -23,10 +30,48 @@ MATERIAL_DTYPE = np.dtype(
         ("normal_tex", "<i4"),
         ("emissive_tex", "<i4"),
         ("double_sided", "<u4"),
-        ("pad", "<u4", 3),
+        ("pad0", "<u4"),
+        ("pad1", "<u4"),
+        ("pad2", "<u4"),
     ]
 )
-assert MATERIAL_DTYPE.itemsize == 80
+LIGHT_DTYPE = np.dtype([("direction", "<f4", 4), ("irradiance", "<f4", 4)])  # DirectionalLight
+
+
+class LayoutError(RuntimeError):
+    """The numpy packing disagrees with host_device.h as the C++ extension was built."""
+
+
+def _core():
+    from vulkan_pt import _core  # the compiled host; imported only when packing
+
+    return _core
+
+
+@cache
+def device_constants() -> dict[str, int]:
+    """VERTEX_FLOATS, ALPHA_MODE_* and PASS_FLAG_* of host_device.h."""
+    return dict(_core().constants())
+
+
+@cache
+def check_layout(struct: str, dtype: np.dtype) -> None:
+    """Raises LayoutError unless ``dtype`` has the size and the field offsets of ``struct``."""
+    layout = _core().layouts()[struct]
+    ours = {name: dtype.fields[name][1] for name in dtype.names}
+    if dtype.itemsize != layout["size"] or ours != layout["fields"]:
+        raise LayoutError(
+            f"{struct}: numpy packs {dtype.itemsize} bytes with offsets {ours}, the extension "
+            f"expects {layout['size']} bytes with offsets {layout['fields']}")
+
+
+@cache
+def check_alpha_modes() -> None:
+    c = device_constants()
+    ours = {f"ALPHA_MODE_{m.name}": int(m) for m in AlphaMode}
+    theirs = {k: v for k, v in c.items() if k.startswith("ALPHA_MODE_")}
+    if ours != theirs:
+        raise LayoutError(f"alpha modes: scenes.model has {ours}, host_device.h {theirs}")
 
 
 def _tex(ref) -> int:
@@ -34,6 +79,8 @@ def _tex(ref) -> int:
 
 
 def pack_materials(materials: list[Material]) -> bytes:
+    check_layout("Material", MATERIAL_DTYPE)
+    check_alpha_modes()
     out = np.zeros(max(1, len(materials)), dtype=MATERIAL_DTYPE)
     for i, m in enumerate(materials):
         out[i]["base_color"] = m.base_color
@@ -52,7 +99,12 @@ def pack_materials(materials: list[Material]) -> bytes:
 
 
 def pack_vertices(mesh: Mesh) -> np.ndarray:
+    """(n, VERTEX_FLOATS) float32: position 3, normal 3, uv 2, tangent 4."""
     n = len(mesh.positions)
+    if device_constants()["VERTEX_FLOATS"] != VERTEX_FLOATS:
+        raise LayoutError(f"host_device.h has VERTEX_FLOATS = "
+                          f"{device_constants()['VERTEX_FLOATS']}; pack_vertices writes "
+                          f"{VERTEX_FLOATS}")
     out = np.zeros((n, VERTEX_FLOATS), dtype=np.float32)
     out[:, 0:3] = mesh.positions
     if mesh.normals is None:
@@ -72,12 +124,17 @@ def instance_matrix_3x4(to_world: np.ndarray) -> np.ndarray:
 
 
 def mesh_is_opaque(scene: Scene, mesh: Mesh) -> bool:
-    return scene.materials[mesh.material].alpha_mode == 0
+    return scene.materials[mesh.material].alpha_mode == AlphaMode.OPAQUE
 
 
 def pack_lights(scene: Scene) -> np.ndarray:
-    rows = [[*light.direction, 0.0, *light.irradiance, 0.0] for light in scene.lights]
-    return np.asarray(rows, dtype=np.float32).reshape(-1)
+    """DirectionalLight records as one flat float32 array."""
+    check_layout("DirectionalLight", LIGHT_DTYPE)
+    out = np.zeros(len(scene.lights), dtype=LIGHT_DTYPE)
+    for i, light in enumerate(scene.lights):
+        out[i]["direction"][:3] = light.direction
+        out[i]["irradiance"][:3] = light.irradiance
+    return out.view(np.float32).reshape(-1)
 
 
 def env_sampling_weights(env: EnvMap) -> np.ndarray:

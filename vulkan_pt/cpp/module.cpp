@@ -13,6 +13,7 @@
 
 #include "alias_table.h"
 #include "compute_kernel.h"
+#include "device_layouts.h"
 #include "morton.h"
 #include "reference_view_pass.h"
 #include "rhi/context.h"
@@ -226,6 +227,23 @@ NB_MODULE(_core, m) {
                               to_numpy(std::move(t.pmf), {n}), t.total);
       },
       "weights"_a, "Vose's O(n) alias table: (q, alias, pmf, total)");
+
+  m.def(
+      "layouts",
+      [] {
+        nb::dict out;
+        for (const auto& [name, l] : vpt::device_layouts()) {
+          nb::dict fields;
+          for (const auto& [field, offset] : l.fields) fields[field.c_str()] = offset;
+          nb::dict d;
+          d["size"] = l.size;
+          d["fields"] = fields;
+          out[name.c_str()] = d;
+        }
+        return out;
+      },
+      "Sizes and field offsets of the host/device structs (shaders/include/host_device.h)");
+  m.def("constants", &vpt::device_constants, "The constants of shaders/include/host_device.h");
 
   m.def(
       "morton_order",

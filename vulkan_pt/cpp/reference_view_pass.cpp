@@ -5,6 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "device_layouts.h"
 #include "morton.h"
 #include "rhi/check.h"
 
@@ -12,7 +13,6 @@ namespace vpt {
 
 namespace {
 
-constexpr uint32_t kVertexFloats = 12;
 constexpr VkShaderStageFlags kRtStages =
     VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_MISS_BIT_KHR |
     VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR | VK_SHADER_STAGE_ANY_HIT_BIT_KHR;
@@ -20,32 +20,8 @@ constexpr VkBufferUsageFlags kStorage =
     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
 constexpr double kPi = 3.14159265358979323846;
 
-struct PushConstants {
-  uint32_t sample_count, frame_seed, seed_key, max_bounces;
-  float max_clamp;
-  uint32_t flags;
-  uint32_t pad[2];
-};
-
-struct Globals {
-  float camera_to_world[16];
-  float inv_proj[16];
-  float env_params[4];
-  uint32_t counts[4];
-};
-
-struct InstanceInfo {
-  uint32_t geometry, pad[3];
-};
-
-struct GeometryInfo {
-  uint64_t vertices, indices;
-  uint32_t material, vertex_count, pad[2];
-};
-
-struct StatsCounters {
-  uint32_t rays, nan_samples, inf_samples, negative_samples, paths;
-};
+using device::VERTEX_FLOATS;
+constexpr uint32_t kLightFloats = sizeof(device::DirectionalLight) / sizeof(float);
 
 uint32_t hash_u32(uint32_t x) {  // lowbias32 (Wellons): the seed key of a render
   x ^= x >> 16;
@@ -120,10 +96,10 @@ ReferenceViewPass::ReferenceViewPass(std::shared_ptr<rhi::Context> ctx, ShaderSe
                                     {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
                                     {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}},
                                    kRtStages, true);
-  layout_ = rhi::PipelineLayout(c, {&set0_, &set1_, &set2_, &set3_}, sizeof(PushConstants),
+  layout_ = rhi::PipelineLayout(c, {&set0_, &set1_, &set2_, &set3_}, sizeof(device::PushConstants),
                                 kRtStages);
-  globals_ = rhi::Buffer(c, sizeof(Globals), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
-  stats_ = rhi::Buffer(c, sizeof(StatsCounters), kStorage);
+  globals_ = rhi::Buffer(c, sizeof(device::Globals), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+  stats_ = rhi::Buffer(c, sizeof(device::Stats), kStorage);
   // Placeholders so every binding is valid even when the scene has none of a kind.
   lights_ = storage_buffer(c, nullptr, 0);
   env_rgb_ = storage_buffer(c, nullptr, 0);
@@ -142,8 +118,8 @@ uint32_t ReferenceViewPass::add_mesh(const float* vertices, uint32_t vertex_coun
   m.material = material;
   m.vertex_count = vertex_count;
   std::vector<uint32_t> sorted(indices, indices + size_t(triangle_count) * 3);
-  sort_triangles_morton(vertices, kVertexFloats, sorted.data(), triangle_count);
-  const size_t vbytes = size_t(vertex_count) * kVertexFloats * sizeof(float);
+  sort_triangles_morton(vertices, VERTEX_FLOATS, sorted.data(), triangle_count);
+  const size_t vbytes = size_t(vertex_count) * VERTEX_FLOATS * sizeof(float);
   const VkBufferUsageFlags geom_usage =
       kStorage | VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR;
   m.vertices = rhi::Buffer(*ctx_, vbytes, geom_usage);
@@ -153,14 +129,14 @@ uint32_t ReferenceViewPass::add_mesh(const float* vertices, uint32_t vertex_coun
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   for (uint32_t i = 0; i < vertex_count; ++i) {
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], double(vertices[size_t(i) * kVertexFloats + a]));
-      hi[a] = std::max(hi[a], double(vertices[size_t(i) * kVertexFloats + a]));
+      lo[a] = std::min(lo[a], double(vertices[size_t(i) * VERTEX_FLOATS + a]));
+      hi[a] = std::max(hi[a], double(vertices[size_t(i) * VERTEX_FLOATS + a]));
     }
   }
   for (int a = 0; a < 3; ++a) m.bounds_centre[a] = float(0.5 * (lo[a] + hi[a]));
   rhi::TriangleGeometry g;
   g.vertices = m.vertices.address();
-  g.vertex_stride = kVertexFloats * sizeof(float);
+  g.vertex_stride = VERTEX_FLOATS * sizeof(float);
   g.vertex_count = vertex_count;
   g.indices = m.indices.address();
   g.triangle_count = triangle_count;
@@ -182,7 +158,10 @@ void ReferenceViewPass::add_instance(uint32_t mesh, const float* to_world_3x4) {
 }
 
 void ReferenceViewPass::set_materials(const void* data, size_t bytes) {
-  if (bytes % 80 != 0) throw std::invalid_argument("materials must be 80-byte records");
+  if (bytes % sizeof(device::Material) != 0) {
+    throw std::invalid_argument("materials must be " + std::to_string(sizeof(device::Material)) +
+                                "-byte Material records");
+  }
   materials_ = storage_buffer(*ctx_, data, bytes);
 }
 
@@ -209,13 +188,9 @@ void ReferenceViewPass::set_environment(const float* rgb, uint32_t width, uint32
   if (built_) throw std::logic_error("set_environment after build()");
   const size_t n = size_t(width) * height;
   env_rgb_ = storage_buffer(*ctx_, rgb, n * 3 * sizeof(float));
-  std::vector<uint32_t> packed(n * 3);  // {q, alias, pmf} as in bindings.glsl
-  for (size_t i = 0; i < n; ++i) {
-    std::memcpy(&packed[3 * i], &alias_q[i], 4);
-    packed[3 * i + 1] = alias_idx[i];
-    std::memcpy(&packed[3 * i + 2], &pmf[i], 4);
-  }
-  env_alias_ = storage_buffer(*ctx_, packed.data(), packed.size() * 4);
+  std::vector<device::EnvAliasEntry> packed(n);
+  for (size_t i = 0; i < n; ++i) packed[i] = {alias_q[i], alias_idx[i], pmf[i]};
+  env_alias_ = storage_buffer(*ctx_, packed.data(), packed.size() * sizeof(packed[0]));
   env_width_ = width;
   env_height_ = height;
   has_env_ = true;
@@ -248,7 +223,7 @@ void ReferenceViewPass::build() {
   }
   const auto order = morton_order(centres.data(), instances_.size());
   std::vector<VkAccelerationStructureInstanceKHR> vk_instances;
-  std::vector<InstanceInfo> infos;
+  std::vector<device::InstanceInfo> infos;
   for (uint32_t k : order) {
     const auto& inst = instances_[k];
     VkAccelerationStructureInstanceKHR vi{};
@@ -259,18 +234,19 @@ void ReferenceViewPass::build() {
     vi.accelerationStructureReference = meshes_[inst.mesh].blas.address();
     vk_instances.push_back(vi);
   }
-  for (const auto& inst : instances_) infos.push_back({inst.mesh, {0, 0, 0}});
+  for (const auto& inst : instances_) infos.push_back({inst.mesh, 0, 0, 0});
   for (const auto& inst : instances_) {
     triangles_ += meshes_[inst.mesh].indices.size() / (3 * sizeof(uint32_t));
   }
   // An empty scene still gets a valid (empty) TLAS: the spec allows zero instances.
   tlas_ = rhi::AccelerationStructure::build_tlas(c, vk_instances);
-  instance_info_ = storage_buffer(c, infos.data(), infos.size() * sizeof(InstanceInfo));
-  std::vector<GeometryInfo> geoms;
+  instance_info_ = storage_buffer(c, infos.data(), infos.size() * sizeof(device::InstanceInfo));
+  std::vector<device::GeometryInfo> geoms;
   for (const auto& m : meshes_) {
-    geoms.push_back({m.vertices.address(), m.indices.address(), m.material, m.vertex_count, {}});
+    geoms.push_back(
+        {m.vertices.address(), m.indices.address(), m.material, m.vertex_count, 0, 0});
   }
-  geometry_info_ = storage_buffer(c, geoms.data(), geoms.size() * sizeof(GeometryInfo));
+  geometry_info_ = storage_buffer(c, geoms.data(), geoms.size() * sizeof(device::GeometryInfo));
 
   const uint32_t texture_count = static_cast<uint32_t>(textures_.size());
   pool_ = std::make_unique<rhi::DescriptorPool>(c, std::vector<const rhi::DescriptorSetLayout*>{
@@ -314,7 +290,10 @@ void ReferenceViewPass::set_environment_transform(float rotation_deg, float scal
 }
 
 void ReferenceViewPass::set_lights(const std::vector<float>& lights) {
-  if (lights.size() % 8 != 0) throw std::invalid_argument("lights must be 8 floats each");
+  if (lights.size() % kLightFloats != 0) {
+    throw std::invalid_argument("lights must be DirectionalLight records of " +
+                                std::to_string(kLightFloats) + " floats");
+  }
   next_.lights = lights;
   const size_t bytes = lights.size() * sizeof(float);
   if (bytes > lights_.size()) {  // grow: a new buffer, re-pointed in set 0
@@ -346,7 +325,7 @@ void ReferenceViewPass::set_sample_count(uint32_t n) {
 
 std::vector<uint32_t> ReferenceViewPass::specialization() const {
   const auto& s = next_.settings;
-  const uint32_t light_count = static_cast<uint32_t>(next_.lights.size() / 8);
+  const uint32_t light_count = static_cast<uint32_t>(next_.lights.size() / kLightFloats);
   return {
       has_env_ ? 1u : 0u,                                        // HAS_ENV
       (has_env_ && env_nee_possible_ && s.env_sampling) ? 1u : 0u,  // ENV_NEE
@@ -397,31 +376,26 @@ void ReferenceViewPass::ensure_targets() {
 }
 
 void ReferenceViewPass::write_globals() {
-  Globals g{};
-  std::memcpy(g.camera_to_world, next_.camera_to_world.data(), sizeof(g.camera_to_world));
-  std::memcpy(g.inv_proj, next_.inv_proj.data(), sizeof(g.inv_proj));
+  device::Globals g{};
+  std::memcpy(g.camera_to_world.m, next_.camera_to_world.data(), sizeof(g.camera_to_world));
+  std::memcpy(g.inv_proj.m, next_.inv_proj.data(), sizeof(g.inv_proj));
   const double rot = double(next_.env_rotation_deg) * kPi / 180.0;
-  g.env_params[0] = float(std::cos(rot));
-  g.env_params[1] = float(std::sin(rot));
-  g.env_params[2] = next_.env_scale;
-  g.env_params[3] = next_.znear;
-  g.counts[0] = env_width_;
-  g.counts[1] = env_height_;
-  g.counts[2] = static_cast<uint32_t>(next_.lights.size() / 8);
-  g.counts[3] = static_cast<uint32_t>(textures_.size());
+  g.env_params = {float(std::cos(rot)), float(std::sin(rot)), next_.env_scale, next_.znear};
+  g.counts = {env_width_, env_height_, static_cast<uint32_t>(next_.lights.size() / kLightFloats),
+              static_cast<uint32_t>(textures_.size())};
   globals_.upload(&g, sizeof(g));
 }
 
 void ReferenceViewPass::record_frame(VkCommandBuffer cmd, uint32_t sample_count,
                                      uint32_t frame_seed) {
   const auto& s = next_.settings;
-  PushConstants pc{};
+  device::PushConstants pc{};
   pc.sample_count = sample_count;
   pc.frame_seed = frame_seed;
   pc.seed_key = hash_u32(s.seed ^ 0xA511E9B3u);
   pc.max_bounces = s.max_bounces;
   pc.max_clamp = s.max_clamp;
-  pc.flags = s.accumulate ? 0u : 1u;
+  pc.flags = s.accumulate ? 0u : device::PASS_FLAG_PER_FRAME;
   vkCmdPushConstants(cmd, layout_.handle(), kRtStages, 0, sizeof(pc), &pc);
   rhi::DescriptorWriter w3;
   w3.storage_image(0, accumulation_->view())
@@ -449,7 +423,7 @@ RenderStats ReferenceViewPass::render(uint32_t frames) {
   ensure_targets();
   ensure_pipeline();
   write_globals();
-  StatsCounters zero{};
+  device::Stats zero{};
   stats_.upload(&zero, sizeof(zero));
   const uint32_t first_sample = sample_count_;
   const uint32_t first_seed = frame_seed_;
@@ -462,7 +436,7 @@ RenderStats ReferenceViewPass::render(uint32_t frames) {
     for (uint32_t f = 0; f < frames; ++f) record_frame(cmd, first_sample + f, first_seed + f);
   });
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  StatsCounters got{};
+  device::Stats got{};
   stats_.download(&got, sizeof(got));
   stats.frames = frames;
   stats.rays = got.rays;

@@ -42,7 +42,7 @@ struct FrameInputs {
   float znear = 0.0f;
   float env_rotation_deg = 0.0f;
   float env_scale = 1.0f;
-  std::vector<float> lights;  // 8 floats per light: direction xyz, 0, irradiance rgb, 0
+  std::vector<float> lights;  // device::DirectionalLight records, as floats
   PassSettings settings;
   bool operator==(const FrameInputs& o) const;
 };
@@ -77,7 +77,7 @@ class ReferenceViewPass {
                     uint32_t triangle_count, uint32_t material, bool opaque);
   // to_world: 3 x 4 row-major (VkTransformMatrixKHR).
   void add_instance(uint32_t mesh, const float* to_world_3x4);
-  void set_materials(const void* data, size_t bytes);  // 80-byte Material records (bindings.glsl)
+  void set_materials(const void* data, size_t bytes);  // device::Material records
   uint32_t add_texture(const uint8_t* rgba8, const TextureDesc& desc);
   void set_environment(const float* rgb, uint32_t width, uint32_t height, const float* alias_q,
                        const uint32_t* alias_idx, const float* pmf, bool nee_possible);

@@ -16,84 +16,27 @@ layout(constant_id = 3) const bool HAS_TEXTURES = false;  // any texture fetch a
 layout(constant_id = 4) const bool HAS_ALPHA = false;     // MASK / BLEND geometry (any-hit)
 layout(constant_id = 5) const bool USE_PCG = false;       // PCG sampler instead of Sobol
 
+#include "host_device.h"
+
 // ---- push constants ------------------------------------------------------------------------------
-layout(push_constant) uniform PushConstants {
-  uint sample_count;  // samples already in the accumulation (0: overwrite)
-  uint frame_seed;    // advances every frame, never reset
-  uint seed_key;      // hash of the render's --seed
-  uint max_bounces;
-  float max_clamp;    // firefly clamp on a sample's max channel; 0 disables
-  uint flags;         // bit 0: per-frame mode (store this frame's sample, do not average)
-  uint pad1;
-  uint pad2;
-} pc;
+layout(push_constant) uniform PushBlock { PushConstants pc; };
 
 // ---- set 0: global -------------------------------------------------------------------------------
-layout(set = 0, binding = 0) uniform Globals {
-  mat4 camera_to_world;
-  mat4 inv_proj;
-  vec4 env_params;  // env cos(rotation), sin(rotation), scale; w: camera znear
-  uvec4 counts;     // env width, env height, light count, texture count
-} globals;
-
-struct DirectionalLight {
-  vec4 direction;   // xyz: unit propagation direction
-  vec4 irradiance;  // rgb
-};
+layout(set = 0, binding = 0) uniform GlobalsBlock { Globals globals; };
 layout(set = 0, binding = 1, std430) readonly buffer Lights { DirectionalLight lights[]; };
-
-struct Material {
-  vec4 base_color;
-  vec3 emissive;
-  float metallic;
-  float roughness;
-  float normal_scale;
-  float alpha_cutoff;
-  uint alpha_mode;  // 0 opaque, 1 mask, 2 blend
-  int base_color_tex;
-  int metallic_roughness_tex;
-  int normal_tex;
-  int emissive_tex;
-  uint double_sided;
-  uint pad0;
-  uint pad1;
-  uint pad2;
-};
 layout(set = 0, binding = 2, std430) readonly buffer Materials { Material materials[]; };
-
-struct InstanceInfo {
-  uint geometry;  // index into geometries
-  uint pad0;
-  uint pad1;
-  uint pad2;
-};
 layout(set = 0, binding = 3, std430) readonly buffer Instances { InstanceInfo instances[]; };
-
 layout(set = 0, binding = 4) uniform accelerationStructureEXT tlas;
 
-// Vertex layout: 12 floats (position 3, normal 3, uv 2, tangent 4).
-const uint VERTEX_FLOATS = 12u;
+// Vertex and index memory, addressed by GeometryInfo.
 layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer FloatBuffer {
   float v[];
 };
 layout(buffer_reference, std430, buffer_reference_align = 4) readonly buffer UintBuffer {
   uint v[];
 };
-struct GeometryInfo {
-  uint64_t vertices;  // FloatBuffer address
-  uint64_t indices;   // UintBuffer address
-  uint material;
-  uint vertex_count;
-  uint pad0;
-  uint pad1;
-};
 layout(set = 0, binding = 5, std430) readonly buffer Geometries { GeometryInfo geometries[]; };
 
-struct EnvAliasEntry {
-  float q;
-  uint alias;
-  float pmf;
-};
 layout(set = 0, binding = 6, std430) readonly buffer EnvAlias { EnvAliasEntry env_alias[]; };
 layout(set = 0, binding = 7, std430) readonly buffer EnvRadiance { float env_rgb[]; };
 layout(set = 0, binding = 8, std430) readonly buffer BlueNoise { uint blue_noise[]; };
@@ -109,13 +52,7 @@ layout(set = 3, binding = 0, rgba32f) uniform image2D accumulation;  // a: inval
 layout(set = 3, binding = 1, rgba32f) uniform image2D albedo_aux;
 layout(set = 3, binding = 2, rgba32f) uniform image2D normal_aux;
 layout(set = 3, binding = 3, std430) readonly buffer Sobol { uint sobol_v[]; };
-layout(set = 3, binding = 4, std430) buffer Stats {
-  uint rays;
-  uint nan_samples;
-  uint inf_samples;
-  uint negative_samples;
-  uint paths;
-} stats;
+layout(set = 3, binding = 4, std430) buffer StatsBlock { Stats stats; };
 
 // ---- payloads -------------------------------------------------------------------------------------
 struct PathPayload {

@@ -54,8 +54,8 @@ float material_alpha(Material m, vec2 uv) {
 // glTF alpha: MASK keeps alpha >= cutoff; BLEND keeps the surface with probability alpha.
 bool alpha_passes(Material m, vec2 uv, float u) {
   float a = material_alpha(m, uv);
-  if (m.alpha_mode == 1u) return a >= m.alpha_cutoff;
-  if (m.alpha_mode == 2u) return u < a;
+  if (m.alpha_mode == ALPHA_MODE_MASK) return a >= m.alpha_cutoff;
+  if (m.alpha_mode == ALPHA_MODE_BLEND) return u < a;
   return true;
 }
 

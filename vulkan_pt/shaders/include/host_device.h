@@ -1,0 +1,121 @@
+// Layouts shared by the GLSL stages and the C++ host: one definition of every struct that
+// crosses the host/device boundary, and of the constants both sides rely on. GLSL includes it
+// from bindings.glsl (after enabling GL_EXT_shader_explicit_arithmetic_types_int64); C++
+// includes it with __cplusplus defined, where the aliases below give GLSL's type names.
+//
+// Padding is explicit: every vec3 sits at a 16-byte offset and is followed by a scalar or
+// padding, every struct's size is a multiple of its std430 (std140 for Globals) alignment, so
+// the C++ layout (checked by static_asserts in layouts.cpp) equals the GLSL one. Pad members are
+// scalars (pad0, pad1, ...), never arrays: a std140 array has a stride of 16.
+#ifndef VPT_HOST_DEVICE_H
+#define VPT_HOST_DEVICE_H
+
+#ifdef __cplusplus
+#include <cstdint>
+namespace vpt::device {
+using uint = uint32_t;
+struct vec3 {  // 12 bytes, 4-aligned: the explicit padding keeps GLSL's 16-byte alignment
+  float x, y, z;
+};
+struct alignas(16) vec4 {
+  float x, y, z, w;
+};
+struct alignas(16) uvec4 {
+  uint x, y, z, w;
+};
+struct alignas(16) mat4 {  // column-major, as GLSL
+  float m[16];
+};
+#define VPT_CONST constexpr
+#else
+#define VPT_CONST const
+#endif
+
+// Vertex layout: 12 floats (position 3, normal 3, uv 2, tangent 4), read through GeometryInfo.
+VPT_CONST uint VERTEX_FLOATS = 12u;
+
+// Material.alpha_mode (glTF alphaMode).
+VPT_CONST uint ALPHA_MODE_OPAQUE = 0u;
+VPT_CONST uint ALPHA_MODE_MASK = 1u;
+VPT_CONST uint ALPHA_MODE_BLEND = 2u;
+
+// PushConstants.flags
+VPT_CONST uint PASS_FLAG_PER_FRAME = 1u;  // store this frame's sample, do not average
+
+struct PushConstants {
+  uint sample_count;  // samples already in the accumulation (0: overwrite)
+  uint frame_seed;    // advances every frame, never reset
+  uint seed_key;      // hash of the render's --seed
+  uint max_bounces;
+  float max_clamp;    // firefly clamp on a sample's max channel; 0 disables
+  uint flags;         // PASS_FLAG_*
+  uint pad0;
+  uint pad1;
+};
+
+struct Globals {  // std140 (uniform buffer)
+  mat4 camera_to_world;
+  mat4 inv_proj;
+  vec4 env_params;  // env cos(rotation), sin(rotation), scale; w: camera znear
+  uvec4 counts;     // env width, env height, light count, texture count
+};
+
+struct DirectionalLight {
+  vec4 direction;   // xyz: unit propagation direction
+  vec4 irradiance;  // rgb
+};
+
+struct Material {
+  vec4 base_color;
+  vec3 emissive;
+  float metallic;
+  float roughness;
+  float normal_scale;
+  float alpha_cutoff;
+  uint alpha_mode;  // ALPHA_MODE_*
+  int base_color_tex;  // texture index, -1: none
+  int metallic_roughness_tex;
+  int normal_tex;
+  int emissive_tex;
+  uint double_sided;
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
+struct InstanceInfo {  // indexed by the TLAS instance's custom index
+  uint geometry;       // index into the geometries
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
+struct GeometryInfo {
+  uint64_t vertices;  // device address of VERTEX_FLOATS floats per vertex
+  uint64_t indices;   // device address of 3 uints per triangle
+  uint material;
+  uint vertex_count;
+  uint pad0;
+  uint pad1;
+};
+
+struct EnvAliasEntry {  // one sampling cell of the environment's alias table
+  float q;     // probability of keeping this cell
+  uint alias;  // the cell taken otherwise
+  float pmf;   // the cell's probability, for env_pdf
+};
+
+struct Stats {  // counters the shaders add to (atomics)
+  uint rays;
+  uint nan_samples;
+  uint inf_samples;
+  uint negative_samples;
+  uint paths;
+};
+
+#ifdef __cplusplus
+}  // namespace vpt::device
+#endif
+#undef VPT_CONST
+
+#endif
