@@ -25,6 +25,7 @@ target_compile_options(vpt_rhi PRIVATE -Wall -Wextra)
 
 nanobind_add_module(_core NB_STATIC
   vulkan_pt/cpp/module.cpp
+  vulkan_pt/cpp/gpu_scene.cpp
   vulkan_pt/cpp/reference_view_pass.cpp
   vulkan_pt/cpp/compute_kernel.cpp
   vulkan_pt/cpp/alias_table.cpp

@@ -6,6 +6,8 @@ from __future__ import annotations
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from types import ModuleType
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -102,44 +104,49 @@ class Renderer:
         t0 = time.perf_counter()
         self.shaders: ShaderSet = compile_shader_set(self.options.shader_dir)
         self.shader_seconds = time.perf_counter() - t0
-        s = self.shaders
-        self._pass = core.ReferenceViewPass(
-            self.context, s.raygen, s.miss, s.shadow_miss, s.closest_hit, s.any_hit
-        )
         t0 = time.perf_counter()
-        self._upload_scene()
+        self.device_scene = self._upload_scene(core)
         self.upload_seconds = time.perf_counter() - t0
+        s = self.shaders
+        sobol = np.ascontiguousarray(sobol_direction_numbers().reshape(-1), dtype=np.uint32)
+        noise = blue_noise_offsets_u32(blue_noise_texture()).reshape(-1).astype(np.uint32)
+        stages = (s.raygen, s.miss, s.shadow_miss, s.closest_hit, s.any_hit)
+        self._pass = core.ReferenceViewPass(self.device_scene, *stages, sobol, noise)
         self.apply_settings(self.settings)
         self.set_camera(self.scene.camera)
         self.total = RenderStats()
 
     # ---- scene upload ---------------------------------------------------------------------
-    def _upload_scene(self) -> None:
-        p, scene = self._pass, self.scene
+    def _upload_scene(self, core: ModuleType) -> Any:
+        """The scene's GPU resources (a _core.GpuScene), built; the pass only binds them."""
+        scene = self.scene
+        g = core.GpuScene(self.context)
         for mesh in scene.meshes:
-            p.add_mesh(
+            g.add_mesh(
                 gpu_scene.pack_vertices(mesh),
                 np.ascontiguousarray(mesh.indices, dtype=np.uint32),
                 mesh.material,
                 gpu_scene.mesh_is_opaque(scene, mesh),
             )
         for inst in scene.instances:
-            p.add_instance(inst.mesh, gpu_scene.instance_matrix_3x4(inst.to_world))
-        p.set_materials(gpu_scene.pack_materials(scene.materials))
+            g.add_instance(inst.mesh, gpu_scene.instance_matrix_3x4(inst.to_world))
+        g.set_materials(gpu_scene.pack_materials(scene.materials))
         for tex in scene.textures:
-            p.add_texture(
+            g.add_texture(
                 np.ascontiguousarray(tex.pixels, dtype=np.uint8), tex.srgb, tex.wrap_s, tex.wrap_t
             )
         if scene.env is not None:
-            env = scene.env
-            q, alias, pmf, total = _core().build_alias_table(gpu_scene.env_sampling_weights(env))
-            rgb = np.ascontiguousarray(env.pixels, dtype=np.float32)
-            p.set_environment(rgb, q, alias, pmf, total > 0.0)  # all-zero map: no env NEE
-            self.env_weight_total = total
-        sobol = np.ascontiguousarray(sobol_direction_numbers().reshape(-1), dtype=np.uint32)
-        noise = blue_noise_offsets_u32(blue_noise_texture()).reshape(-1).astype(np.uint32)
-        p.set_sampler_tables(sobol, noise)
-        p.build()
+            # The alias table is built from these weights in C++ and stays there; an all-zero
+            # map leaves env NEE off.
+            rgb = np.ascontiguousarray(scene.env.pixels, dtype=np.float32)
+            g.set_environment(rgb, gpu_scene.env_sampling_weights(scene.env))
+        g.build()
+        return g
+
+    @property
+    def env_weight_total(self) -> float:
+        """Sum of the env map's sampling weights (0: no env NEE possible)."""
+        return float(self.device_scene.env_weight_total)
 
     # ---- per-frame inputs (changes reset the accumulation) -------------------------------
     def set_camera(self, camera: Camera) -> None:

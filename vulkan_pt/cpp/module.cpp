@@ -1,5 +1,5 @@
-// Python bindings (nanobind): the RHI context, the ReferenceViewPass, the compute-kernel
-// harness and the host-side alias table. Arrays cross as numpy arrays, copied once.
+// Python bindings (nanobind): the RHI context, the GpuScene, the ReferenceViewPass over it, the
+// compute-kernel harness, the host-side alias table and the host/device layouts. Arrays cross as numpy arrays, copied once.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
@@ -14,6 +14,7 @@
 #include "alias_table.h"
 #include "compute_kernel.h"
 #include "device_layouts.h"
+#include "gpu_scene.h"
 #include "morton.h"
 #include "reference_view_pass.h"
 #include "rhi/context.h"
@@ -106,71 +107,78 @@ NB_MODULE(_core, m) {
       .def_rw("seed", &vpt::PassSettings::seed)
       .def_rw("accumulate", &vpt::PassSettings::accumulate);
 
-  nb::class_<vpt::ReferenceViewPass>(m, "ReferenceViewPass")
-      .def(nb::new_([](std::shared_ptr<rhi::Context> ctx, nb::bytes raygen, nb::bytes miss,
-                       nb::bytes shadow_miss, nb::bytes closest_hit, nb::bytes any_hit) {
-             vpt::ShaderSet s{to_spirv(raygen), to_spirv(miss), to_spirv(shadow_miss),
-                              to_spirv(closest_hit), to_spirv(any_hit)};
-             return std::make_shared<vpt::ReferenceViewPass>(std::move(ctx), std::move(s));
+  nb::class_<vpt::GpuScene>(m, "GpuScene")
+      .def(nb::new_([](std::shared_ptr<rhi::Context> ctx) {
+             return std::make_shared<vpt::GpuScene>(std::move(ctx));
            }),
-           "context"_a, "raygen"_a, "miss"_a, "shadow_miss"_a, "closest_hit"_a, "any_hit"_a)
+           "context"_a)
       .def(
           "add_mesh",
-          [](vpt::ReferenceViewPass& p, CArray<float> vertices, CArray<uint32_t> indices,
+          [](vpt::GpuScene& sc, CArray<float> vertices, CArray<uint32_t> indices,
              uint32_t material, bool opaque) {
-            if (vertices.ndim() != 2 || vertices.shape(1) != 12) {
-              throw std::invalid_argument("vertices must be (N, 12) float32");
+            if (vertices.ndim() != 2 || vertices.shape(1) != vpt::device::VERTEX_FLOATS) {
+              throw std::invalid_argument("vertices must be (N, VERTEX_FLOATS) float32");
             }
             if (indices.ndim() != 2 || indices.shape(1) != 3) {
               throw std::invalid_argument("indices must be (M, 3) uint32");
             }
-            return p.add_mesh(vertices.data(), uint32_t(vertices.shape(0)), indices.data(),
-                              uint32_t(indices.shape(0)), material, opaque);
+            return sc.add_mesh(vertices.data(), uint32_t(vertices.shape(0)), indices.data(),
+                               uint32_t(indices.shape(0)), material, opaque);
           },
           "vertices"_a, "indices"_a, "material"_a, "opaque"_a)
       .def(
           "add_instance",
-          [](vpt::ReferenceViewPass& p, uint32_t mesh, CArray<float> m) {
+          [](vpt::GpuScene& sc, uint32_t mesh, CArray<float> m) {
             if (m.size() != 12) throw std::invalid_argument("to_world must be 3x4 float32");
-            p.add_instance(mesh, m.data());
+            sc.add_instance(mesh, m.data());
           },
           "mesh"_a, "to_world"_a)
       .def(
           "set_materials",
-          [](vpt::ReferenceViewPass& p, nb::bytes data) { p.set_materials(data.c_str(), data.size()); },
+          [](vpt::GpuScene& sc, nb::bytes data) { sc.set_materials(data.c_str(), data.size()); },
           "data"_a)
       .def(
           "add_texture",
-          [](vpt::ReferenceViewPass& p, CArray<uint8_t> px, bool srgb, uint32_t ws, uint32_t wt) {
+          [](vpt::GpuScene& sc, CArray<uint8_t> px, bool srgb, uint32_t ws, uint32_t wt) {
             if (px.ndim() != 3 || px.shape(2) != 4) {
               throw std::invalid_argument("texture must be (H, W, 4) uint8");
             }
             vpt::TextureDesc d{uint32_t(px.shape(1)), uint32_t(px.shape(0)), srgb, ws, wt};
-            return p.add_texture(px.data(), d);
+            return sc.add_texture(px.data(), d);
           },
           "pixels"_a, "srgb"_a, "wrap_s"_a = 10497, "wrap_t"_a = 10497)
       .def(
           "set_environment",
-          [](vpt::ReferenceViewPass& p, CArray<float> rgb, CArray<float> q, CArray<uint32_t> alias,
-             CArray<float> pmf, bool nee_possible) {
+          [](vpt::GpuScene& sc, CArray<float> rgb, CArray<double> weights) {
             if (rgb.ndim() != 3 || rgb.shape(2) != 3) {
               throw std::invalid_argument("environment must be (H, W, 3) float32");
             }
-            const size_t n = rgb.shape(0) * rgb.shape(1);
-            if (q.size() != n || alias.size() != n || pmf.size() != n) {
-              throw std::invalid_argument("alias table size does not match the environment");
+            if (weights.size() != rgb.shape(0) * rgb.shape(1)) {
+              throw std::invalid_argument("one sampling weight per environment texel expected");
             }
-            p.set_environment(rgb.data(), uint32_t(rgb.shape(1)), uint32_t(rgb.shape(0)), q.data(),
-                              alias.data(), pmf.data(), nee_possible);
+            sc.set_environment(rgb.data(), uint32_t(rgb.shape(1)), uint32_t(rgb.shape(0)),
+                               weights.data());
           },
-          "rgb"_a, "q"_a, "alias"_a, "pmf"_a, "nee_possible"_a)
-      .def(
-          "set_sampler_tables",
-          [](vpt::ReferenceViewPass& p, CArray<uint32_t> sobol, CArray<uint32_t> bn) {
-            p.set_sampler_tables(sobol.data(), sobol.size(), bn.data(), bn.size());
-          },
-          "sobol"_a, "blue_noise"_a)
-      .def("build", &vpt::ReferenceViewPass::build)
+          "rgb"_a, "weights"_a,
+          "Uploads the map and builds its alias table from the cell weights (kept here)")
+      .def("build", &vpt::GpuScene::build)
+      .def_prop_ro("env_weight_total", &vpt::GpuScene::env_weight_total)
+      .def_prop_ro("blas_build_seconds", &vpt::GpuScene::blas_build_seconds)
+      .def_prop_ro("triangle_count", &vpt::GpuScene::triangle_count);
+
+  nb::class_<vpt::ReferenceViewPass>(m, "ReferenceViewPass")
+      .def(nb::new_([](std::shared_ptr<vpt::GpuScene> scene, nb::bytes raygen, nb::bytes miss,
+                       nb::bytes shadow_miss, nb::bytes closest_hit, nb::bytes any_hit,
+                       CArray<uint32_t> sobol, CArray<uint32_t> blue_noise) {
+             vpt::ShaderSet s{to_spirv(raygen), to_spirv(miss), to_spirv(shadow_miss),
+                              to_spirv(closest_hit), to_spirv(any_hit)};
+             vpt::SamplerTables t{{sobol.data(), sobol.data() + sobol.size()},
+                                  {blue_noise.data(), blue_noise.data() + blue_noise.size()}};
+             return std::make_shared<vpt::ReferenceViewPass>(std::move(scene), std::move(s),
+                                                             std::move(t));
+           }),
+           "scene"_a, "raygen"_a, "miss"_a, "shadow_miss"_a, "closest_hit"_a, "any_hit"_a,
+           "sobol"_a, "blue_noise"_a)
       .def(
           "set_camera",
           [](vpt::ReferenceViewPass& p, CArray<float> c2w, CArray<float> inv_proj, float znear) {
@@ -215,8 +223,11 @@ NB_MODULE(_core, m) {
       .def("stages", &vpt::ReferenceViewPass::stages)
       .def("sbt_regions", &vpt::ReferenceViewPass::sbt_regions)
       .def_prop_ro("recursion_depth", &vpt::ReferenceViewPass::recursion_depth)
-      .def_prop_ro("blas_build_seconds", &vpt::ReferenceViewPass::blas_build_seconds)
-      .def_prop_ro("triangle_count", &vpt::ReferenceViewPass::triangle_count);
+      // The scene's, for callers that hold only the pass (vpt bench).
+      .def_prop_ro("blas_build_seconds",
+                   [](const vpt::ReferenceViewPass& p) { return p.scene().blas_build_seconds(); })
+      .def_prop_ro("triangle_count",
+                   [](const vpt::ReferenceViewPass& p) { return p.scene().triangle_count(); });
 
   m.def(
       "build_alias_table",

@@ -1,6 +1,6 @@
-// ReferenceViewPass: the progressive path-tracing pass. Owns the scene's GPU resources, the
-// accumulation state with its reset logic, and records trace_rays. Knows nothing of glTF: the
-// Python side hands it flat arrays.
+// ReferenceViewPass: the progressive path-tracing pass over a GpuScene it is given. Owns the
+// pipeline and its SBT, the descriptor sets, the sampler tables, the render targets, the
+// accumulation state with its reset logic, and records trace_rays.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "rhi/accel.h"
+#include "gpu_scene.h"
 #include "rhi/context.h"
 #include "rhi/descriptors.h"
 #include "rhi/pipeline.h"
@@ -61,29 +61,16 @@ struct ShaderSet {  // SPIR-V of the five stages; any_hit may stay empty
   rhi::Spirv raygen, miss, shadow_miss, closest_hit, any_hit;
 };
 
-struct TextureDesc {
-  uint32_t width = 0, height = 0;
-  bool srgb = false;
-  uint32_t wrap_s = 10497, wrap_t = 10497;  // glTF sampler enums
+struct SamplerTables {
+  std::vector<uint32_t> sobol_v;     // 128 dims x 32 direction numbers
+  std::vector<uint32_t> blue_noise;  // 128 x 128 rotation offsets
 };
 
 class ReferenceViewPass {
  public:
-  ReferenceViewPass(std::shared_ptr<rhi::Context> ctx, ShaderSet shaders);
-
-  // ---- scene upload (before build()) ----
-  // vertices: n x 12 floats (position, normal, uv, tangent); indices: m x 3. Returns mesh id.
-  uint32_t add_mesh(const float* vertices, uint32_t vertex_count, const uint32_t* indices,
-                    uint32_t triangle_count, uint32_t material, bool opaque);
-  // to_world: 3 x 4 row-major (VkTransformMatrixKHR).
-  void add_instance(uint32_t mesh, const float* to_world_3x4);
-  void set_materials(const void* data, size_t bytes);  // device::Material records
-  uint32_t add_texture(const uint8_t* rgba8, const TextureDesc& desc);
-  void set_environment(const float* rgb, uint32_t width, uint32_t height, const float* alias_q,
-                       const uint32_t* alias_idx, const float* pmf, bool nee_possible);
-  void set_sampler_tables(const uint32_t* sobol_v, size_t sobol_count, const uint32_t* blue_noise,
-                          size_t blue_noise_count);
-  void build();  // TLAS and descriptor sets; call once after the uploads
+  // The scene must be built; the pass keeps it alive.
+  ReferenceViewPass(std::shared_ptr<const GpuScene> scene, ShaderSet shaders,
+                    SamplerTables tables);
 
   // ---- per-frame inputs ----
   void set_camera(const std::array<float, 16>& camera_to_world,
@@ -113,23 +100,11 @@ class ReferenceViewPass {
   std::vector<std::string> stages() const;
   std::map<std::string, std::array<uint64_t, 3>> sbt_regions() const;  // offset, stride, size
   uint32_t recursion_depth() const;
-  double blas_build_seconds() const { return blas_seconds_; }
-  uint64_t triangle_count() const { return triangles_; }
-  const rhi::Context& context() const { return *ctx_; }
+  const GpuScene& scene() const { return *scene_; }
+  std::shared_ptr<const GpuScene> shared_scene() const { return scene_; }
 
  private:
-  struct Mesh {
-    rhi::Buffer vertices, indices;
-    rhi::AccelerationStructure blas;
-    uint32_t material = 0;
-    uint32_t vertex_count = 0;
-    float bounds_centre[3] = {0, 0, 0};
-  };
-  struct InstanceRec {
-    uint32_t mesh;
-    std::array<float, 12> to_world;
-  };
-
+  void write_scene_descriptors();
   std::vector<uint32_t> specialization() const;
   void ensure_targets();
   void ensure_pipeline();
@@ -137,25 +112,10 @@ class ReferenceViewPass {
   void record_frame(VkCommandBuffer cmd, uint32_t sample_count, uint32_t frame_seed);
   std::vector<float> read_image(const std::unique_ptr<rhi::Image>& img) const;
 
+  std::shared_ptr<const GpuScene> scene_;
   std::shared_ptr<rhi::Context> ctx_;
   ShaderSet shaders_;
-  bool built_ = false;
-  bool has_alpha_ = false;
-  bool has_env_ = false;
-  bool env_nee_possible_ = false;
-  uint32_t env_width_ = 0, env_height_ = 0;
-  uint64_t triangles_ = 0;
-  double blas_seconds_ = 0.0;
-
-  std::vector<Mesh> meshes_;
-  std::vector<InstanceRec> instances_;
-  std::vector<rhi::Image> textures_;
-  std::vector<rhi::Sampler> samplers_;
-  std::vector<uint32_t> texture_sampler_;
-  std::map<std::pair<uint32_t, uint32_t>, uint32_t> sampler_cache_;
-  rhi::Buffer materials_, instance_info_, geometry_info_, lights_, env_rgb_, env_alias_,
-      blue_noise_, sobol_, stats_, globals_;
-  rhi::AccelerationStructure tlas_;
+  rhi::Buffer lights_, blue_noise_, sobol_, stats_, globals_;
 
   rhi::DescriptorSetLayout set0_, set1_, set2_, set3_;
   rhi::PipelineLayout layout_;
