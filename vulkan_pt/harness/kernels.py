@@ -1,12 +1,13 @@
 """Python API over the compute kernels in ``vulkan_pt/harness/glsl/``: the path tracer's GLSL (BRDF
 lobes, environment alias table, random numbers, MIS) evaluated on numpy arrays on lavapipe.
 
-Staging. The kernels ``#include "include/brdf.glsl"`` etc. relative to themselves. For a shader
-directory D (default ``vulkan_pt/shaders``; tests pass mutated copies) the harness makes a
-staging directory (under the SPIR-V cache root, one per D) holding copies of the kernel files,
-a symlink ``include -> D/include`` (so glslang compiles D's very files, not copies of them),
-and ``transplant/*.glsl`` cut verbatim from D's stage files by
-:mod:`vulkan_pt.harness.transplant`. SPIR-V is cached by content
+Staging. The kernels ``#include "include/brdf.glsl"`` etc. relative to themselves: the same
+include functions the ray-tracing stages call (``shading_mis`` calls the closest-hit's
+``env_nee`` and ``brdf_continuation`` and the miss shader's ``env_miss_radiance``), with shims
+for what a stage would supply. For a shader directory D (default ``vulkan_pt/shaders``; tests
+pass mutated copies) the harness makes a staging directory (under the SPIR-V cache root, one per
+D) holding copies of the kernel files and a symlink ``include -> D/include``, so glslang compiles
+D's very files, not copies of them. SPIR-V is cached by content
 (:func:`vulkan_pt.shader_compiler.compile_glsl`), so restaging costs nothing.
 
 Arrays: every argument broadcasts against the others (numpy rules); results are float32 /
@@ -28,7 +29,6 @@ from typing import Any, ClassVar
 import numpy as np
 
 from scenes.errors import InputError
-from vulkan_pt.harness.transplant import write_transplants
 from vulkan_pt.shader_compiler import DEFAULT_SHADER_DIR, cache_dir, compile_glsl
 
 KERNEL_DIR = Path(__file__).resolve().parent / "glsl"
@@ -65,10 +65,7 @@ def stage_dir(shader_dir: Path | None = None) -> Path:
 
 def compile_kernel(name: str, shader_dir: Path | None = None) -> bytes:
     """SPIR-V of ``kernels/<name>.comp`` against ``shader_dir``'s includes."""
-    dest = stage_dir(shader_dir)
-    if name == "shading_mis":  # regenerate: cheap, and follows edits of the stage files
-        write_transplants(Path(shader_dir or DEFAULT_SHADER_DIR), dest)
-    return compile_glsl(dest / f"{name}.comp")
+    return compile_glsl(stage_dir(shader_dir) / f"{name}.comp")
 
 
 class Kernel:
@@ -355,7 +352,7 @@ class MisKernels:
 
 @dataclass
 class ShadingInputs:
-    """One shading point per element, world space (see kernels/shading_mis.comp)."""
+    """One shading point per element, world space (see glsl/shading_mis.comp)."""
 
     material: BrdfMaterial
     ns: np.ndarray  # (n, 3)
@@ -371,8 +368,9 @@ SHADE_FIELDS = ("nee", "light", "nee_fresh", "nee_fresh2", "nee_miss", "cont", "
 
 
 class ShadingMisKernels:
-    """The transplanted closest-hit NEE / continuation and miss MIS (kernels/shading_mis.comp).
-    Results: a dict of (n, 4) float32 arrays named as the fields of ShadeOut."""
+    """The closest-hit's env NEE and continuation and the miss shader's MIS, through the include
+    functions the stages call (glsl/shading_mis.comp). Results: a dict of (n, 4) float32 arrays
+    named as the fields of ShadeOut."""
 
     def __init__(self, ctx: Any, table: EnvTable, shader_dir: Path | None = None) -> None:
         self.table = table

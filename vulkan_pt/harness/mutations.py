@@ -105,23 +105,24 @@ MUTATIONS: tuple[Mutation, ...] = (
     ),
     # ---- MIS ----------------------------------------------------------------------------------
     Mutation(
-        "nee_mis_one_lobe", "closesthit.rchit",
+        "nee_mis_one_lobe", "include/env_nee.glsl",
         "float w = power_heuristic(es.pdf, brdf_pdf(bp, wo, wi));",
         "float w = power_heuristic(es.pdf, specular_pdf(bp.alpha, wo, wi));",
         "env NEE's MIS weight uses the specular lobe's pdf instead of the combined BRDF pdf",
         ("mis_nee_pdfs", "mis_weights_sum"),
     ),
     Mutation(
-        "payload_pdf_one_lobe", "closesthit.rchit",
-        "path.pdf = bs.pdf;",
-        "path.pdf = bs.specular ? specular_pdf(bp.alpha, wo, bs.wi) : diffuse_pdf(bs.wi);",
-        "the payload carries the sampled lobe's pdf to the miss shader's MIS",
+        "payload_pdf_one_lobe", "include/continuation.glsl",
+        "c.pdf = bs.pdf;",
+        "c.pdf = bs.specular ? specular_pdf(bp.alpha, wo, bs.wi) : diffuse_pdf(bs.wi);",
+        "the continuation (and so the payload) carries the sampled lobe's pdf to the miss "
+        "shader's MIS",
         ("mis_continuation",),
     ),
     Mutation(
-        "miss_mis_swapped", "miss.rmiss",
-        "w = power_heuristic(path.pdf, env_pdf(e, dir));",
-        "w = power_heuristic(env_pdf(e, dir), path.pdf);",
+        "miss_mis_swapped", "include/env_miss.glsl",
+        "w = power_heuristic(ray_pdf, env_pdf(e, dir));",
+        "w = power_heuristic(env_pdf(e, dir), ray_pdf);",
         "the miss shader weights the BRDF-sampled hit with the light strategy's weight",
         ("mis_weights_sum", "mis_continuation"),
     ),

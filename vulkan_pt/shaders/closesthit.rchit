@@ -4,17 +4,16 @@
 // MIS weight 1; the environment by its alias table with the power heuristic), then the
 // continuation by multi-lobe BRDF sampling with the combined pdf of both lobes.
 #include "include/bindings.glsl"
+#include "include/stage_inputs.glsl"
 #include "include/surface.glsl"
-#include "include/brdf.glsl"
-#include "include/mis.glsl"
+#include "include/directional_nee.glsl"
+#include "include/env_nee.glsl"
+#include "include/continuation.glsl"
 
 layout(location = 0) rayPayloadInEXT PathPayload path;
 layout(location = 1) rayPayloadEXT ShadowPayload shadow;
 
 hitAttributeEXT vec2 hit_bary;
-
-// Directions count only above both the geometric and the shading surface: no light leaks.
-bool direction_valid(Surface s, vec3 l) { return dot(l, s.ng) > 0.0 && dot(l, s.ns) > 0.0; }
 
 bool visible(vec3 origin, vec3 dir) {
   shadow.visible = 0u;
@@ -42,10 +41,8 @@ void main() {
   // Single-sided materials are black from behind; the surface still occludes.
   if (!s.front && s.material.double_sided == 0u) return;
 
-  vec3 v = -ray_dir;
-  vec3 tangent, bitangent;
-  make_basis(s.ns, tangent, bitangent);
-  vec3 wo = to_local(v, tangent, bitangent, s.ns);
+  ShadingFrame fr = shading_frame(s.ng, s.ns);
+  vec3 wo = frame_to_local(fr, -ray_dir);
   BrdfParams bp = brdf_params(s.base_color, s.metallic, s.roughness);
 
   path.radiance = s.emission;  // met by BRDF sampling only: weight 1
@@ -57,45 +54,15 @@ void main() {
 
   vec3 origin = offset_ray(s.position, s.ng);
   vec3 direct = vec3(0.0);
-
-  if (HAS_LIGHTS) {
-    uint n_lights = globals.counts.z;
-    for (uint i = 0u; i < n_lights; ++i) {
-      vec3 l = -lights[i].direction.xyz;
-      if (!direction_valid(s, l)) continue;
-      vec3 wi = to_local(l, tangent, bitangent, s.ns);
-      vec3 f = brdf_eval(bp, wo, wi);
-      if (max3(f) <= 0.0) continue;
-      if (visible(origin, l)) direct += f * wi.z * lights[i].irradiance.rgb;
-    }
-  }
-
-  if (ENV_NEE) {
-    EnvInfo e = env_info();
-    EnvSample es = env_sample(e, rand_dim_u32(vertex_dim(depth, DIM_ENV_INDEX)),
-                              rand_dim(vertex_dim(depth, DIM_ENV_COIN)),
-                              rand_dim(vertex_dim(depth, DIM_ENV_U)),
-                              rand_dim(vertex_dim(depth, DIM_ENV_V)));
-    if (es.pdf > 0.0 && direction_valid(s, es.dir)) {
-      vec3 wi = to_local(es.dir, tangent, bitangent, s.ns);
-      vec3 f = brdf_eval(bp, wo, wi);
-      if (max3(f) > 0.0 && visible(origin, es.dir)) {
-        float w = power_heuristic(es.pdf, brdf_pdf(bp, wo, wi));
-        direct += f * wi.z * env_eval(e, es.dir) * (w / es.pdf);
-      }
-    }
-  }
+  if (HAS_LIGHTS) direct = directional_nee(fr, bp, wo, origin, globals.counts.z);
+  if (ENV_NEE) direct += env_nee(env_info(), fr, bp, wo, origin, depth);
   path.radiance += direct;
 
-  BrdfSample bs = brdf_sample(bp, wo, rand_dim(vertex_dim(depth, DIM_LOBE)),
-                              vec2(rand_dim(vertex_dim(depth, DIM_BRDF_U0)),
-                                   rand_dim(vertex_dim(depth, DIM_BRDF_U1))));
-  if (!bs.valid) return;
-  vec3 l = to_world(bs.wi, tangent, bitangent, s.ns);
-  if (!direction_valid(s, l)) return;
-  path.weight = bs.weight;
-  path.pdf = bs.pdf;
+  Continuation c = brdf_continuation(fr, bp, wo, depth);
+  if (!c.valid) return;
+  path.weight = c.weight;
+  path.pdf = c.pdf;
   path.origin = origin;
-  path.direction = l;
+  path.direction = c.direction;
   path.terminate = 0u;
 }

@@ -3,7 +3,8 @@
 // Environment miss: the lat-long map (Mitsuba envmap convention), MIS-weighted against env NEE
 // when the ray was BRDF-sampled.
 #include "include/bindings.glsl"
-#include "include/mis.glsl"
+#include "include/stage_inputs.glsl"
+#include "include/env_miss.glsl"
 
 layout(location = 0) rayPayloadInEXT PathPayload path;
 
@@ -15,9 +16,7 @@ void main() {
   if (!HAS_ENV) return;
   EnvInfo e = env_info();
   vec3 dir = gl_WorldRayDirectionEXT;
-  vec3 Le = env_eval(e, dir);
-  float w = 1.0;
-  if (ENV_NEE && path.pdf > 0.0) w = power_heuristic(path.pdf, env_pdf(e, dir));
-  path.radiance = Le * w;
-  if (path.depth == 0u) path.albedo = Le;  // OIDN's convention for directly visible background
+  path.radiance = env_miss_radiance(e, dir, path.pdf, ENV_NEE);
+  // OIDN's convention for directly visible background: the unweighted radiance.
+  if (path.depth == 0u) path.albedo = env_eval(e, dir);
 }

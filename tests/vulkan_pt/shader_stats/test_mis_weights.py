@@ -1,7 +1,7 @@
-"""MIS: the power heuristic, and the closest-hit's env NEE block, BRDF continuation and the miss
-shader's MIS, transplanted verbatim into a compute kernel (vulkan_pt/harness/transplant.py) and
-checked against fresh evaluations of the light and BRDF pdfs at 200k random shading points
-(oracle/shader_checks/mis_checks.py)."""
+"""MIS: the power heuristic, and the closest-hit's env NEE, BRDF continuation and the miss
+shader's MIS, called in a compute kernel through the include functions the stages call
+(vulkan_pt/harness/glsl/shading_mis.comp) and checked against fresh evaluations of the light and
+BRDF pdfs at 200k random shading points (oracle/shader_checks/mis_checks.py)."""
 
 from __future__ import annotations
 

@@ -39,9 +39,7 @@ void main() {
     o.a = vec4(s.wi, s.pdf);
     o.b = vec4(s.weight, float(s.valid) + 2.0 * float(s.specular));
   } else if (pc.op == OP_SAMPLE_SPECULAR) {
-    // The reflection brdf_sample applies to the sampled half vector.
-    vec3 h = specular_sample_h(p.alpha, wo, x.x.yz);
-    vec3 wi = 2.0 * dot(wo, h) * h - wo;
+    vec3 wi = specular_sample(p.alpha, wo, x.x.yz);
     float pdf = specular_pdf(p.alpha, wo, wi);
     bool valid = wo.z > 0.0 && wi.z > 0.0 && pdf > 0.0;
     o.a = vec4(wi, pdf);

@@ -1,5 +1,7 @@
 // Descriptor sets, push constants, specialization constants and payloads of the reference-view
 // pipeline. Set 0 global, set 1 bindless textures, set 2 render targets, set 3 push descriptor.
+// The layouts of the structs are host_device.h's; the concept includes see this file only
+// through the accessor macros at the end (a test kernel defines its own).
 #ifndef VPT_BINDINGS_GLSL
 #define VPT_BINDINGS_GLSL
 
@@ -78,45 +80,17 @@ struct ShadowPayload {
 const float T_MIN = 0.0;  // offset_ray moves the origin off the surface instead
 const float T_MAX = 1e30;
 
-// Accessors the shared includes expect.
+// Accessors the concept includes expect (random.glsl, env.glsl, surface.glsl,
+// directional_nee.glsl): they read the pipeline's data only through these.
 #define SOBOL_V(i) sobol_v[(i)]
 #define BLUE_NOISE(i) blue_noise[(i)]
 #define ENV_RADIANCE(i) vec3(env_rgb[3u * (i)], env_rgb[3u * (i) + 1u], env_rgb[3u * (i) + 2u])
 #define ENV_ALIAS_Q(i) env_alias[(i)].q
 #define ENV_ALIAS_IDX(i) env_alias[(i)].alias
 #define ENV_PMF(i) env_alias[(i)].pmf
-
-#include "random.glsl"
-#include "env.glsl"
-
-// This pixel's random number of dimension `dim` for the current sample.
-float rand_dim(uint dim) {
-  return rand_pt(dim, pc.sample_count, gl_LaunchIDEXT.xy, pc.frame_seed, pc.seed_key, USE_PCG);
-}
-uint rand_dim_u32(uint dim) {
-  return rand_u32(dim, pc.sample_count, gl_LaunchIDEXT.xy, pc.frame_seed, pc.seed_key, USE_PCG);
-}
-
-EnvInfo env_info() {
-  EnvInfo e;
-  e.width = globals.counts.x;
-  e.height = globals.counts.y;
-  e.cos_rot = globals.env_params.x;
-  e.sin_rot = globals.env_params.y;
-  e.scale = globals.env_params.z;
-  return e;
-}
-
-// Dimensions: 0-1 pixel jitter, then 8 per vertex.
-const uint DIMS_PER_VERTEX = 8u;
-uint vertex_dim(uint depth, uint k) { return 2u + DIMS_PER_VERTEX * depth + k; }
-const uint DIM_LOBE = 0u;
-const uint DIM_BRDF_U0 = 1u;
-const uint DIM_BRDF_U1 = 2u;
-const uint DIM_RR = 3u;
-const uint DIM_ENV_INDEX = 4u;
-const uint DIM_ENV_COIN = 5u;
-const uint DIM_ENV_U = 6u;
-const uint DIM_ENV_V = 7u;
+#define MATERIAL(i) materials[(i)]
+#define INSTANCE_GEOMETRY(custom_index) geometries[instances[(custom_index)].geometry]
+#define TEXTURE(i) textures[nonuniformEXT(i)]
+#define DIRECTIONAL_LIGHT(i) lights[(i)]
 
 #endif

@@ -52,6 +52,11 @@ float ggx_vis_height_correlated(float alpha, float nl, float nv) {
 }
 
 // ---- specular lobe: GGX visible-normal sampling (Heitz 2018) ---------------------------------
+// F D Vis, with the Fresnel term F at the half vector h that brdf_eval shares with the diffuse lobe.
+vec3 specular_eval(float alpha, vec3 F, vec3 h, vec3 wo, vec3 wi) {
+  return F * ggx_d(alpha, h) * ggx_vis_height_correlated(alpha, wi.z, wo.z);
+}
+
 vec3 specular_sample_h(float alpha, vec3 wo, vec2 u) {
   vec3 vh = normalize(vec3(alpha * wo.x, alpha * wo.y, wo.z));
   float lensq = vh.x * vh.x + vh.y * vh.y;
@@ -76,7 +81,16 @@ float specular_pdf(float alpha, vec3 wo, vec3 wi) {
   return ggx_g1(alpha, wo.z) * ggx_d(alpha, h) / (4.0 * wo.z);
 }
 
+// wi = reflect(-wo, h) for a visible normal h.
+vec3 specular_sample(float alpha, vec3 wo, vec2 u) {
+  vec3 h = specular_sample_h(alpha, wo, u);
+  return 2.0 * dot(wo, h) * h - wo;
+}
+
 // ---- diffuse lobe: cosine-weighted hemisphere ------------------------------------------------
+// Lambert weighted by the light the specular lobe does not reflect, (1 - F).
+vec3 diffuse_eval(vec3 c_diff, vec3 F) { return (1.0 - F) * c_diff * INV_PI; }
+
 vec3 diffuse_sample(vec2 u) {
   float r = sqrt(u.x);
   float phi = TWO_PI * u.y;
@@ -90,9 +104,7 @@ vec3 brdf_eval(BrdfParams p, vec3 wo, vec3 wi) {
   if (wo.z <= 0.0 || wi.z <= 0.0) return vec3(0.0);
   vec3 h = normalize(wo + wi);
   vec3 F = fresnel_schlick(p.f0, abs(dot(wo, h)));
-  vec3 diffuse = (1.0 - F) * p.c_diff * INV_PI;
-  vec3 specular = F * ggx_d(p.alpha, h) * ggx_vis_height_correlated(p.alpha, wi.z, wo.z);
-  return diffuse + specular;
+  return diffuse_eval(p.c_diff, F) + specular_eval(p.alpha, F, h, wo, wi);
 }
 
 // Probability of choosing the specular lobe, from the Fresnel luminance at the view angle.
@@ -124,12 +136,7 @@ BrdfSample brdf_sample(BrdfParams p, vec3 wo, float u_lobe, vec2 u) {
   s.weight = vec3(0.0);
   float ps = specular_probability(p, wo);
   s.specular = u_lobe < ps;
-  if (s.specular) {
-    vec3 h = specular_sample_h(p.alpha, wo, u);
-    s.wi = 2.0 * dot(wo, h) * h - wo;
-  } else {
-    s.wi = diffuse_sample(u);
-  }
+  s.wi = s.specular ? specular_sample(p.alpha, wo, u) : diffuse_sample(u);
   if (wo.z <= 0.0 || s.wi.z <= 0.0) return s;
   s.pdf = ps * specular_pdf(p.alpha, wo, s.wi) + (1.0 - ps) * diffuse_pdf(s.wi);
   if (!(s.pdf > 0.0)) return s;

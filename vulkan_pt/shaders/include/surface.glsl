@@ -1,9 +1,13 @@
 // Hit-point reconstruction (vertex fetch through buffer references, interpolation, object to
 // world), material lookup with textures, the shading-normal rule and the ray-origin offset.
+//
+// The includer declares the FloatBuffer / UintBuffer buffer references (float v[] / uint v[]),
+// the HAS_TEXTURES constant, and defines MATERIAL(i) (a Material), INSTANCE_GEOMETRY(i) (the
+// GeometryInfo of a TLAS instance's custom index) and TEXTURE(i) (a sampler2D).
 #ifndef VPT_SURFACE_GLSL
 #define VPT_SURFACE_GLSL
 
-#include "bindings.glsl"
+#include "host_device.h"
 
 struct Vertex {
   vec3 position;
@@ -28,7 +32,7 @@ struct Triangle {
 };
 
 Triangle fetch_triangle(uint instance_custom_index, uint primitive) {
-  GeometryInfo g = geometries[instances[instance_custom_index].geometry];
+  GeometryInfo g = INSTANCE_GEOMETRY(instance_custom_index);
   UintBuffer ib = UintBuffer(g.indices);
   FloatBuffer vb = FloatBuffer(g.vertices);
   Triangle t;
@@ -42,7 +46,7 @@ Triangle fetch_triangle(uint instance_custom_index, uint primitive) {
 vec2 interpolate_uv(Triangle t, vec3 b) { return b.x * t.v0.uv + b.y * t.v1.uv + b.z * t.v2.uv; }
 
 vec4 sample_texture(int index, vec2 uv) {
-  return textureLod(textures[nonuniformEXT(index)], uv, 0.0);  // LOD 0, as Mitsuba
+  return textureLod(TEXTURE(index), uv, 0.0);  // LOD 0, as Mitsuba
 }
 
 float material_alpha(Material m, vec2 uv) {
@@ -101,7 +105,7 @@ struct Surface {
 Surface make_surface(Triangle t, vec3 bary, mat4x3 object_to_world, mat4x3 world_to_object,
                      vec3 ray_dir) {
   Surface s;
-  s.material = materials[t.material];
+  s.material = MATERIAL(t.material);
   vec3 p_obj = bary.x * t.v0.position + bary.y * t.v1.position + bary.z * t.v2.position;
   s.position = object_to_world * vec4(p_obj, 1.0);
   // Normals transform by the inverse transpose: n^T * WorldToObject. This keeps the outward
