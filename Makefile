@@ -5,7 +5,8 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.vpt-built
-CPP_SOURCES := $(shell find vulkan_pt/cpp -name '*.cpp' -o -name '*.h') CMakeLists.txt pyproject.toml
+CPP_SOURCES := $(shell find vulkan_pt/cpp -name '*.cpp' -o -name '*.h') vulkan_pt/shaders/include/host_device.h \
+               CMakeLists.txt pyproject.toml
 
 .PHONY: run test setup build lint bench clean
 

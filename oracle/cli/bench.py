@@ -84,8 +84,8 @@ def run(args: argparse.Namespace) -> int:
         "paths_per_second": stats.paths_per_second,
         "rays_per_second": stats.rays_per_second,
         "rays_per_path": stats.rays / max(stats.paths, 1),
-        "blas_triangles": rb.raw.triangle_count,
-        "blas_build_seconds": rb.raw.blas_build_seconds,
+        "blas_triangles": rb.device_scene.triangle_count,
+        "blas_build_seconds": rb.device_scene.blas_build_seconds,
         "blas_upload_total_seconds": rb.upload_seconds,
     }
     print(json.dumps(figures, indent=2))

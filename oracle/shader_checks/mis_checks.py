@@ -1,11 +1,12 @@
-"""MIS checks: the power heuristic itself, and the closest-hit / miss code that feeds it,
-transplanted verbatim (kernels/shading_mis.comp, vulkan_pt.harness.transplant).
+"""MIS checks: the power heuristic itself, and the closest-hit / miss code that feeds it — the
+include functions the stages call (env_nee, brdf_continuation, env_miss_radiance), run by
+vulkan_pt/harness/glsl/shading_mis.comp.
 
 - weights sum: power_heuristic(a, b) + power_heuristic(b, a) = 1 wherever a, b > 0, over pdfs
   from 1e-30 to 1e30; and at the env-NEE directions of random shading points, the weight the
-  transplanted NEE applied plus the weight the transplanted miss shader applies to a
+  NEE applied plus the weight the miss radiance applies to a
   BRDF-sampled ray in the same direction (payload pdf = the combined brdf_pdf) is 1;
-- NEE pdfs: the transplanted NEE's contribution equals f cos Le w / p_light with p_light =
+- NEE pdfs: the NEE's contribution equals f cos Le w / p_light with p_light =
   env_pdf(direction) and w = power_heuristic(p_light, brdf_pdf(direction)), freshly evaluated;
 - continuation: the payload pdf the closest-hit hands to the next vertex is the combined
   brdf_pdf of the sampled direction, its weight is f cos / that pdf, and the miss shader along

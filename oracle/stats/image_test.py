@@ -60,6 +60,7 @@ class ImageVerdict:
     pixel_q: np.ndarray = field(repr=False)  # (H, W, C) BH q-value per pixel
     tile_p: np.ndarray = field(repr=False)  # (TH, TW, C)
     tile_noisy: np.ndarray = field(repr=False)
+    tile_rel_mdb: np.ndarray = field(repr=False)  # (TH, TW) smallest detectable tile bias
 
     def level(self, name: str) -> LevelResult:
         return next(lv for lv in self.levels if lv.level == name)
@@ -224,4 +225,5 @@ def compare_images(a: np.ndarray, b: np.ndarray, alpha: float,
         pixel_q=q,
         tile_p=tiles.p,
         tile_noisy=tiles.noisy,
+        tile_rel_mdb=tile_rel,
     )

@@ -46,7 +46,7 @@ class ValidateOptions:
     scale: float = 1.0  # multiplies both sides' spp (calibration runs smaller)
     use_cache: bool = True
     cache_dir: Path | None = None
-    keep_images: bool = False
+    max_clamp: float = 0.0  # the firefly clamp stays off for a verdict; on only to show its bias
 
 
 @dataclass
@@ -100,7 +100,7 @@ def vulkan_replicates(scene: Scene, settings: RenderSettings, k: int, opts: Vali
     from vulkan_pt.renderer import PassOptions
     from vulkan_pt.replicates import render_replicates
 
-    options = PassOptions(max_clamp=0.0, shader_dir=opts.shader_dir, device=opts.device)
+    options = PassOptions(max_clamp=opts.max_clamp, shader_dir=opts.shader_dir, device=opts.device)
     return render_replicates(scene, settings, k, options, context=context, keep_images=True)
 
 

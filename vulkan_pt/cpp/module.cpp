@@ -222,12 +222,7 @@ NB_MODULE(_core, m) {
       .def("features", &vpt::ReferenceViewPass::features)
       .def("stages", &vpt::ReferenceViewPass::stages)
       .def("sbt_regions", &vpt::ReferenceViewPass::sbt_regions)
-      .def_prop_ro("recursion_depth", &vpt::ReferenceViewPass::recursion_depth)
-      // The scene's, for callers that hold only the pass (vpt bench).
-      .def_prop_ro("blas_build_seconds",
-                   [](const vpt::ReferenceViewPass& p) { return p.scene().blas_build_seconds(); })
-      .def_prop_ro("triangle_count",
-                   [](const vpt::ReferenceViewPass& p) { return p.scene().triangle_count(); });
+      .def_prop_ro("recursion_depth", &vpt::ReferenceViewPass::recursion_depth);
 
   m.def(
       "build_alias_table",
