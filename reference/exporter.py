@@ -15,7 +15,9 @@ The mapping (docs/conventions.md is the contract; each choice is stated where it
   an all-zero map is left out (it adds nothing);
 - directional lights: ``directional`` with ``direction`` (propagation) and ``irradiance``, on
   per RenderSettings.directional_on;
-- emission: one-sided ``area`` emitter, emissive factor x decoded sRGB texture (baked);
+- emission: emissive factor x decoded sRGB texture (baked), on the material's sides: ``area``
+  (one-sided) for a single-sided material, ``two_sided_area`` (reference/two_sided_area.py)
+  for a double-sided one, as glTF's ``doubleSided`` lights both faces;
 - textures: ``bitmap``, bilinear, LOD 0, base colour sRGB (raw=False), alpha, metallic-
   roughness and normal maps raw, UVs unchanged, one wrap mode per texture.
 """
@@ -29,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from reference import gltf_bsdf
+from reference import gltf_bsdf, two_sided_area
 from reference.geometry import WorldMesh, world_mesh
 from reference.mitsuba_env import init_mitsuba
 from reference.ply import write_ply
@@ -46,7 +48,7 @@ from scenes.model import AlphaMode, Material, Scene
 from scenes.settings import RenderSettings
 
 # Bump whenever the mapping changes: it is part of every reference cache key.
-EXPORTER_VERSION = "1"
+EXPORTER_VERSION = "2"
 NORMAL_ATTR = gltf_bsdf.NORMAL_ATTR
 FAR_CLIP = 1e6
 GLTF_TO_MITSUBA_CAMERA = np.diag([-1.0, 1.0, -1.0, 1.0])
@@ -177,17 +179,23 @@ def _material_dict(scene: Scene, mat: Material) -> dict[str, Any]:
     return d
 
 
+def emitter_plugin(mat: Material) -> str:
+    """The emitter of an emissive material: it emits on the sides the material shades."""
+    return two_sided_area.PLUGIN_NAME if mat.double_sided else "area"
+
+
 def _emitter_dict(scene: Scene, mat: Material) -> dict[str, Any] | None:
     if not mat.is_emissive:
         return None
     image, constant = emission(scene, mat)
+    plugin = emitter_plugin(mat)
     if image is None:
         if max(constant) <= 0.0:
             return None
-        return {"type": "area", "radiance": _rgb(constant)}
+        return {"type": plugin, "radiance": _rgb(constant)}
     tex = texture(scene, mat.emissive_texture, f"material {mat.name!r} emissive")
     wrap = wrap_mode(scene, tex, f"material {mat.name!r} emissive")
-    return {"type": "area", "radiance": _bitmap_texture(image, raw=True, wrap=wrap)}
+    return {"type": plugin, "radiance": _bitmap_texture(image, raw=True, wrap=wrap)}
 
 
 def _mitsuba_mesh(wm: WorldMesh, bsdf, emitter):
@@ -241,6 +249,7 @@ def export_dict(scene: Scene, settings: RenderSettings) -> dict[str, Any]:
     """A scene dict for ``mi.load_dict`` (live Mitsuba objects inside: load it once)."""
     init_mitsuba()
     gltf_bsdf.register()
+    two_sided_area.register()
     import mitsuba as mi
 
     check_scene(scene, settings)
@@ -293,8 +302,10 @@ the reference renders use the gltf_pbr plugin via export_dict. Approximations he
   (the contract thresholds after bilinear filtering; exact for constant alpha).
 - emissive meshes carry no vertex normals (Mitsuba's area emitter is one-sided about the
   shading normal; the contract's is about the geometric one), so they shade flat.
-Exact where the scene does not depend on the BRDF: camera, film, env, lights, emission, alpha
-of constant value, geometry and winding.
+- double-sided emissive materials -> one-sided `area` (stock Mitsuba has no two-sided
+  emitter): their back faces are black here, where the contract has them emit too.
+Exact where the scene does not depend on the BRDF: camera, film, env, lights, emission of
+single-sided materials, alpha of constant value, geometry and winding.
 """
 
 
@@ -443,7 +454,7 @@ def export_xml(scene: Scene, settings: RenderSettings, out_dir: Path) -> Path:
         _xml_value(shape, "string", "filename", rel)
         _xml_value(shape, "boolean", "face_normals", "true" if normals is None else "false")
         ET.SubElement(shape, "ref", id=ids[wm.material])
-        if emitter is not None:
+        if emitter is not None:  # always one-sided: see XML_NOTE
             e = ET.SubElement(shape, "emitter", type="area")
             image, constant = emission(scene, mat)
             if image is None:

@@ -237,6 +237,41 @@ def emissive() -> SceneSpec:
                     "of a translated rig node.")
 
 
+def emitter_sides() -> SceneSpec:
+    w, h = 64, 64
+    b = GltfBuilder()
+    # A wall close behind the panels, which every lit face sees at a large solid angle: light
+    # reaches the Vulkan side only through BSDF samples, so dim corners would be rare events.
+    wall_m = b.add_material(MaterialSpec("wall", base_color=(0.6, 0.6, 0.6, 1.0)))
+    _object(b, "wall", pg.quad_from_frame((0, 0.5, -0.6), (1.6, 0, 0), (0, 0.8, 0)), wall_m)
+    # Grey, not black, base colours: the left panel's back, facing the lit wall, reflects too.
+    two = b.add_material(MaterialSpec("double_sided_emitter", base_color=(0.5, 0.5, 0.5, 1.0),
+                                      emissive=(1.0, 0.7, 0.35), emissive_strength=3.0,
+                                      double_sided=True))
+    one = b.add_material(MaterialSpec("single_sided_emitter", base_color=(0.5, 0.5, 0.5, 1.0),
+                                      emissive=(0.35, 0.7, 1.0), emissive_strength=3.0))
+    panel = pg.quad_from_frame((0, 0, 0), (0.42, 0, 0), (0, 0.45, 0))  # faces +Z
+    two_mesh = b.add_mesh("double_sided_panel", material=two, **panel.arrays())
+    one_mesh = b.add_mesh("single_sided_panel", material=one, **panel.arrays())
+    back = axis_angle((0, 1, 0), 180.0)
+    # One mesh, two instances: the left shows the camera its front, the middle its back.
+    b.add_node("double_sided_front", mesh=two_mesh, translation=(-1.0, 0.5, 0.0))
+    b.add_node("double_sided_back", mesh=two_mesh, translation=(0.0, 0.5, 0.0), rotation=back)
+    b.add_node("single_sided_back", mesh=one_mesh, translation=(1.0, 0.5, 0.0), rotation=back)
+    _camera(b, w, h, (0.0, 0.6, 4.0), (0.0, 0.5, 0.0), 45.0)
+    return SceneSpec(
+        "emitter_sides", b, None, w, h, spp=128, max_bounces=2, directional_lights=None,
+        tests=["validate", "emissive"],
+        validate=_budget(48, 48, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
+        description="Emitter sidedness: three emissive panels in a row in front of a grey "
+                    "wall, lit only by them (no env, no lights). Left: a double-sided panel "
+                    "showing the camera its front (its back lights the wall); middle: a "
+                    "second instance of the same mesh turned 180 deg, showing its back, which "
+                    "must emit the same radiance (glTF doubleSided); right: a single-sided "
+                    "panel turned away, whose back must be black while its front lights the "
+                    "wall behind it.")
+
+
 def _rosetta_env(name: str, env: np.ndarray, what: str) -> SceneSpec:
     w, h = 128, 64
     b = GltfBuilder()
@@ -337,6 +372,6 @@ def default() -> SceneSpec:
 
 
 SCENES: list[Callable[[], SceneSpec]] = [
-    furnace, cornell, env_glossy, alpha, normal_map, emissive,
+    furnace, cornell, env_glossy, alpha, normal_map, emissive, emitter_sides,
     rosetta_env_onehot, rosetta_env_ramp, rosetta_card, default,
 ]
