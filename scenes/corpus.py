@@ -142,7 +142,9 @@ def env_glossy() -> SceneSpec:
         validate=_budget(64, 32, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
         description="A row of metal GGX spheres, roughness 0.05 (near mirror) to 0.8, under a "
                     "sky gradient with a small sun behind the camera on the left (dynamic range "
-                    "> 1e4): env importance sampling, MIS and the GGX lobe. Nodes use matrices.")
+                    "> 1e4): env importance sampling, MIS and the GGX lobe. Nodes use matrices. "
+                    "The map is rotated 30 degrees about +Y and scaled by 0.75 (manifest).",
+        env_rotation_deg=30.0, env_scale=0.75)
 
 
 def alpha() -> SceneSpec:

@@ -1,8 +1,11 @@
 """`vpt calibrate`: measure the image verdict's false-alarm rate A/A (Vulkan against Vulkan and
 Mitsuba against Mitsuba, disjoint master seeds) and how uniform its p-values are.
 
-Exit status: 0 when the p-values look uniform (KS p above --ks-level for every scene's
-scene-level and tile-level p-values), 1 otherwise, 2 bad input.
+Exit status: 0 when the p-values look right for every scene — the raw image and tile p-values
+uniform, the scene's family p-values never anti-conservative (KS p above --ks-level) — 1
+otherwise, 2 bad input. Pixel p-values are reported, not judged: with K replicates a pixel's
+t is only approximately Student's (discrete and skewed pixel values), and the pixel level's
+tail is what matters — its observed rate at 0.001 is printed with its interval.
 """
 
 from __future__ import annotations
@@ -50,10 +53,12 @@ def _line(c: Calibration) -> str:
     d = c.to_json()
     lo, hi = d["false_alarm_ci95"]
     tile, pix = d["tile_uniformity"], d["pixel_uniformity"]
+    tail = pix["tails"]["0.001"] if pix["n"] else {"observed": 0.0, "ci95": (0.0, 1.0)}
     return (f"{c.scene:20s} {c.renderer:8s} false alarms {c.false_alarms}/{d['pairs']} "
-            f"[{lo:.3f}, {hi:.3f}] at {c.alpha:.2g}; KS p: scene "
-            f"{d['scene_uniformity']['ks_p']:.3g}, tile {tile['ks_p']:.3g} (n {tile['n']}), "
-            f"pixel {pix['ks_p']:.3g}; pixel p<=0.001: {pix['tails']['0.001']['observed']:.4f}")
+            f"[{lo:.3f}, {hi:.3f}] at {c.alpha:.2g}; KS p: image "
+            f"{d['image_uniformity']['ks_p']:.3g}, tile {tile['ks_p']:.3g} (n {tile['n']}), "
+            f"scene (one-sided) {d['scene_uniformity']['ks_p']:.3g}; pixel p<=0.001: "
+            f"{tail['observed']:.4f} [{tail['ci95'][0]:.4f}, {tail['ci95'][1]:.4f}]")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -86,9 +91,8 @@ def run(args: argparse.Namespace) -> int:
         lo, hi = battery[renderer]["ci95"]
         print(f"battery ({renderer}, {len(runs)} scenes at suite level {args.alpha:g}): "
               f"{fails}/{args.pairs} runs with a false alarm [{lo:.3f}, {hi:.3f}]")
-    non_uniform = [c for c in results
-                   if min(c.to_json()["scene_uniformity"]["ks_p"],
-                          c.to_json()["tile_uniformity"]["ks_p"]) < args.ks_level]
+    non_uniform = [c for c in results if min(c.to_json()[f"{k}_uniformity"]["ks_p"]
+                                              for k in ("image", "tile", "scene")) < args.ks_level]
     seconds = time.perf_counter() - start
     print(f"{len(results) - len(non_uniform)} of {len(results)} calibrations look uniform "
           f"(KS p >= {args.ks_level:g}) in {seconds:.0f} s")

@@ -6,7 +6,7 @@ import argparse
 import sys
 from collections.abc import Callable
 
-from oracle.cli import bench, calibrate, chi2, mitsuba, render, validate
+from oracle.cli import bench, calibrate, chi2, mitsuba, mutants, render, validate
 from oracle.cli.common import (
     EXIT_BAD_INPUT,
     EXIT_CANNOT_RUN,
@@ -15,7 +15,7 @@ from oracle.cli.common import (
 from scenes.errors import InputError
 from vulkan_pt.errors import DeviceError
 
-COMMANDS = (render, bench, chi2, mitsuba, validate, calibrate)
+COMMANDS = (render, bench, chi2, mitsuba, validate, calibrate, mutants)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -54,6 +54,7 @@ class ImageVerdict:
     rel_mdb_tile_p90: float
     nonfinite: dict[str, int]  # replicate pixels with a NaN / Inf channel, per side
     negative: dict[str, int]
+    image_p: np.ndarray = field(repr=False)  # (C,) raw per-channel p of the image level
     pixel_t: np.ndarray = field(repr=False)  # (H, W, C) Welch t per pixel
     pixel_p: np.ndarray = field(repr=False)  # (H, W, C) Welch p per pixel
     pixel_noisy: np.ndarray = field(repr=False)  # (H, W, C) bool: the pixel has replicate noise
@@ -110,6 +111,12 @@ def _min_finite(x: np.ndarray) -> float:
     x = np.asarray(x, dtype=np.float64)
     x = x[np.isfinite(x)]
     return float(x.min()) if x.size else float("inf")
+
+
+def _median_finite(x: np.ndarray) -> float:
+    x = np.asarray(x, dtype=np.float64)
+    x = x[np.isfinite(x)]
+    return float(np.median(x)) if x.size else float("inf")
 
 
 def _invalid_counts(images: np.ndarray) -> tuple[int, int]:
@@ -193,7 +200,7 @@ def compare_images(a: np.ndarray, b: np.ndarray, alpha: float,
                     _worst(tiles, tiles.p.shape), float(np.median(tile_mdb)), tile_level),
         LevelResult("pixel", float(q.min()) if q.size else 1.0, int(q.size),
                     _worst(pixels, pixels.p.shape),
-                    float(np.nanmedian(np.min(pixels.rel_mdb(pixel_level), axis=-1))),
+                    _median_finite(np.min(pixels.rel_mdb(pixel_level), axis=-1)),
                     pixel_level),
     ]
     p_scene = sidak_combine([lv.p_value for lv in levels])
@@ -219,6 +226,7 @@ def compare_images(a: np.ndarray, b: np.ndarray, alpha: float,
         rel_mdb_tile_p90=float(np.percentile(tile_mdb, 90)),
         nonfinite=nonfinite,
         negative=negative,
+        image_p=image.p,
         pixel_t=pixels.t,
         pixel_p=pixels.p,
         pixel_noisy=pixels.noisy,

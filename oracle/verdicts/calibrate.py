@@ -48,10 +48,11 @@ class Calibration:
     scene: str
     renderer: str  # "vulkan" or "mitsuba"
     alpha: float  # the scene's level the false alarms are counted at
-    scene_p: list[float] = field(default_factory=list)
-    level_p: dict[str, list[float]] = field(default_factory=dict)
-    tile_p: list[float] = field(default_factory=list)
-    pixel_p: list[float] = field(default_factory=list)
+    scene_p: list[float] = field(default_factory=list)  # the family p-value of each run
+    level_p: dict[str, list[float]] = field(default_factory=dict)  # each level's family p
+    image_p: list[float] = field(default_factory=list)  # raw per-channel p of the image level
+    tile_p: list[float] = field(default_factory=list)  # raw p of every noisy tile
+    pixel_p: list[float] = field(default_factory=list)  # raw p of a sample of noisy pixels
 
     @property
     def false_alarms(self) -> int:
@@ -70,24 +71,31 @@ class Calibration:
             "scene_p": self.scene_p,
             "level_p": self.level_p,
         }
-        for name, values in (("scene", self.scene_p), ("tile", self.tile_p),
+        # Raw p-values of valid tests must be uniform; family p-values (Šidák / BH over
+        # positively dependent tests) may be conservative, never anti-conservative.
+        for name, values in (("image", self.image_p), ("tile", self.tile_p),
                              ("pixel", self.pixel_p)):
-            out[f"{name}_uniformity"] = uniformity(values)
+            out[f"{name}_uniformity"] = uniformity(values, "two-sided")
+        out["scene_uniformity"] = uniformity(self.scene_p, "greater")
+        for lv, values in self.level_p.items():
+            out[f"{lv}_family_uniformity"] = uniformity(values, "greater")
         return out
 
 
-def uniformity(p_values: list[float]) -> dict[str, Any]:
-    """Histogram, KS test against U(0, 1), and the observed tail rates with their intervals."""
+def uniformity(p_values: list[float], alternative: str) -> dict[str, Any]:
+    """Histogram, KS test against U(0, 1) (``greater``: only an excess of small p-values
+    rejects), and the observed tail rates with their intervals."""
     p = np.asarray(p_values, dtype=np.float64)
     if p.size == 0:
-        return {"n": 0}
+        return {"n": 0, "ks_p": 1.0}
     hist = np.histogram(p, bins=HISTOGRAM_BINS, range=(0.0, 1.0))[0]
     tails = {}
     for t in (0.05, 0.01, 0.001):
         k = int((p <= t).sum())
         tails[str(t)] = {"observed": k / p.size, "ci95": clopper_pearson(k, p.size)}
-    return {"n": int(p.size), "histogram": hist.tolist(),
-            "ks_p": float(stats.kstest(p, "uniform").pvalue), "tails": tails}
+    return {"n": int(p.size), "histogram": hist.tolist(), "alternative": alternative,
+            "ks_p": float(stats.kstest(p, "uniform", alternative=alternative).pvalue),
+            "tails": tails}
 
 
 def calibrate_scene(path: Path, renderer: str, pairs: int, opts: ValidateOptions, context: Any,
@@ -111,6 +119,7 @@ def calibrate_scene(path: Path, renderer: str, pairs: int, opts: ValidateOptions
         cal.scene_p.append(v.p_value)
         for lv in v.levels:
             cal.level_p[lv.level].append(lv.p_value)
+        cal.image_p.extend(np.asarray(v.image_p).tolist())
         cal.tile_p.extend(np.asarray(v.tile_p)[np.asarray(v.tile_noisy)].tolist())
         raw = v.pixel_p[v.pixel_noisy]  # a fixed random subset of the noisy pixels' raw p
         cal.pixel_p.extend(raw[rng.choice(raw.size, min(PIXEL_SAMPLE, raw.size), False)].tolist())

@@ -55,15 +55,15 @@ def _two_quads_scene(transforms, double_sided=False):
     )
 
 
-def test_emission_is_one_sided_about_the_geometric_normal():
+def test_emission_sidedness_follows_double_sided():
     scene = _two_quads_scene(None)
     res = render_reference(scene, RenderSettings(32, 16, spp=16, max_bounces=0), replicates=2)
     assert np.all(res.mean[6:10, 8:14] == 2.0)  # front face towards the camera
-    assert np.all(res.mean[6:10, 18:24] == 0.0)  # back face: black
-    # double-sided materials still emit one-sided (docs/conventions.md, Lights)
+    assert np.all(res.mean[6:10, 18:24] == 0.0)  # single-sided back face: black
+    # double-sided materials emit from both faces (glTF doubleSided; docs/conventions.md, Lights)
     scene = _two_quads_scene(None, double_sided=True)
     res = render_reference(scene, RenderSettings(32, 16, spp=16, max_bounces=0), replicates=2)
-    assert np.all(res.mean[6:10, 18:24] == 0.0)
+    assert np.all(res.mean[6:10, 18:24] == 2.0)
 
 
 def test_mirrored_instance_still_emits_towards_its_front():

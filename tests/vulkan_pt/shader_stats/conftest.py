@@ -20,6 +20,8 @@ from oracle.shader_checks.chi2_grid import GridConfig, GridPoint, PointResult, f
 from vulkan_pt.harness.kernels import BrdfKernels
 from vulkan_pt.harness.mutations import Mutation, mutated_shader_dir
 
+SHADER_DIR_ENV = "VPT_SHADER_DIR"
+
 
 @pytest.fixture(scope="session", autouse=True)
 def _session_cache(tmp_path_factory) -> Iterator[None]:
@@ -46,8 +48,16 @@ def ctx(request):
 
 
 @pytest.fixture(scope="session")
-def brdf(ctx) -> BrdfKernels:
-    return BrdfKernels(ctx)
+def shader_dir() -> Path | None:
+    """The shader directory under test: $VPT_SHADER_DIR (how `vpt validate --shader-dir` runs
+    this battery on a user's shaders), else the built-in one."""
+    d = os.environ.get(SHADER_DIR_ENV)
+    return Path(d) if d else None
+
+
+@pytest.fixture(scope="session")
+def brdf(ctx, shader_dir) -> BrdfKernels:
+    return BrdfKernels(ctx, shader_dir)
 
 
 @pytest.fixture(scope="session")

@@ -46,10 +46,10 @@ def _weights(pixels: np.ndarray) -> np.ndarray:
 
 
 @pytest.fixture(scope="module", params=list(MAPS))
-def env_case(request, ctx):
+def env_case(request, ctx, shader_dir):
     px, rot, scale, sub = MAPS[request.param]
     table = EnvTable.from_pixels(px, rot, scale)
-    kernels = EnvKernels(ctx, table)
+    kernels = EnvKernels(ctx, table, shader_dir)
     return request.param, table, _weights(px), kernels, env_checks.draw(kernels, SAMPLES, 1), sub
 
 
@@ -104,11 +104,11 @@ def test_pointwise_pdf(env_case):
     assert res.passed, str(res)
 
 
-def test_env_lookup_precision(ctx):
+def test_env_lookup_precision(ctx, shader_dir):
     """The strict pointwise check, every direction (poles and row edges included), every map."""
     failing = []
     for name, (px, rot, scale, _) in MAPS.items():
-        kernels = EnvKernels(ctx, EnvTable.from_pixels(px, rot, scale))
+        kernels = EnvKernels(ctx, EnvTable.from_pixels(px, rot, scale), shader_dir)
         res = env_checks.pointwise(kernels, env_checks.draw(kernels, SAMPLES, 1), strict=True)
         print(name, res)
         if not res.passed:
@@ -196,10 +196,10 @@ def test_huge_map_implied_pmf(huge_map, record_property):
     assert seconds < 10.0  # O(n): ~1 s on 2 cores
 
 
-def test_huge_map_gpu_sampling(ctx, huge_map):
+def test_huge_map_gpu_sampling(ctx, huge_map, shader_dir):
     """4M GLSL samples of the 33.5M-texel table, chi-square over 64 x 128-texel blocks."""
     table, weights, _ = huge_map
-    samples = env_checks.draw(EnvKernels(ctx, table), 4_000_000, 2)
+    samples = env_checks.draw(EnvKernels(ctx, table, shader_dir), 4_000_000, 2)
     res = env_checks.texel_chi2(samples, table, weights, ALPHA, block=(64, 128))
     print(res)
     assert res.passed, str(res)

@@ -19,8 +19,8 @@ def table():
 
 
 @pytest.fixture(scope="module")
-def shading(ctx, table):
-    return mis_checks.run_shading(ShadingMisKernels(ctx, table))
+def shading(ctx, table, shader_dir):
+    return mis_checks.run_shading(ShadingMisKernels(ctx, table, shader_dir))
 
 
 def _shade(ctx, table, shader_dir):
@@ -34,8 +34,8 @@ def _weights_sum(ctx, table, shader_dir, out=None):
             mis_checks.weights_sum_at_light(out, mis_checks.well_conditioned(out, table)))
 
 
-def test_weights_sum_to_one(ctx, table, shading):
-    synthetic, at_light = _weights_sum(ctx, table, None, shading)
+def test_weights_sum_to_one(ctx, table, shading, shader_dir):
+    synthetic, at_light = _weights_sum(ctx, table, shader_dir, shading)
     print(synthetic, at_light, sep="\n")
     assert synthetic.passed, str(synthetic)
     assert at_light.passed, str(at_light)

@@ -13,8 +13,8 @@ from vulkan_pt.harness.kernels import RandomKernels
 
 
 @pytest.fixture(scope="module")
-def rng_kernels(ctx):
-    return RandomKernels(ctx)
+def rng_kernels(ctx, shader_dir):
+    return RandomKernels(ctx, shader_dir)
 
 
 CHECKS = {

@@ -1,0 +1,101 @@
+"""`vpt mutants`: the defect catalogue run through the battery — every deliberate shader bug must
+be caught, and the clean shaders must pass the same checks.
+
+Image-level entries (vulkan_pt/harness/image_mutations.py) go through `vpt validate` on the
+scenes they name; shader-level entries (vulkan_pt/harness/mutations.py) through their named
+statistical tests (tests/vulkan_pt/shader_stats, the companions CI runs). Exit status 0 when
+every defect is caught and the clean shaders pass, 1 otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from oracle.cli.common import require, write_json
+from oracle.verdicts.mutants import MutantResult, run_mutant, scenes_of, validate_clean
+from oracle.verdicts.shader_battery import run_battery
+from oracle.verdicts.validate import SUITE_ALPHA, ValidateOptions, corpus, scene_alpha
+from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
+from vulkan_pt.harness.mutations import MUTATIONS
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "mutants",
+        help="run the defect catalogue: every deliberate shader bug must be caught",
+        description=__doc__.splitlines()[0],
+    )
+    p.add_argument("--level", choices=("image", "shader", "both"), default="both")
+    p.add_argument("--only", nargs="*", metavar="NAME", help="these catalogue entries only")
+    p.add_argument("--json", type=Path, help="write the table")
+    p.set_defaults(handler=run)
+
+
+def _row(r: MutantResult) -> str:
+    caught = r.caught_by or "NOT CAUGHT"
+    return f"{r.name:34s} {r.file:30s} {caught:34s} p = {r.p_value:9.3g}  {r.seconds:6.1f} s"
+
+
+def _shader_level(names: set[str] | None) -> tuple[list[MutantResult], bool]:
+    with tempfile.TemporaryDirectory() as tmp:
+        companions = run_battery(None, "rejects", Path(tmp) / "rejects.xml")
+        clean = run_battery(None, "not rejects", Path(tmp) / "clean.xml")
+    results = []
+    for m in MUTATIONS:
+        if names is not None and m.name not in names:
+            continue
+        hits = [c for c in companions if c.name.endswith(f"[{m.name}]")]
+        caught = [c for c in hits if c.passed]
+        first = min(caught, key=lambda c: c.seconds) if caught else None
+        results.append(MutantResult(
+            m.name, m.file, m.description,
+            f"{first.module}::{first.name.split('[')[0]}" if first else None,
+            float("nan"),  # the shader checks report their own statistic, not one p-value
+            first.seconds if first else sum(c.seconds for c in hits),
+            [f"{c.module}::{c.name}" for c in hits],
+        ))
+    return results, bool(clean) and all(c.passed for c in clean)
+
+
+def run(args: argparse.Namespace) -> int:
+    require("mitsuba", "vpt mutants")
+    from vulkan_pt.renderer import open_context
+
+    names = set(args.only) if args.only else None
+    start = time.perf_counter()
+    results: list[MutantResult] = []
+    clean: dict[str, Any] = {}
+    if args.level in ("image", "both"):
+        context = open_context("lavapipe")
+        alpha = scene_alpha(SUITE_ALPHA, len(corpus()))
+        opts = ValidateOptions()
+        chosen = tuple(m for m in IMAGE_MUTATIONS if names is None or m.name in names)
+        clean["image"] = validate_clean(scenes_of(chosen), alpha, opts, context)
+        for m in chosen:
+            r = run_mutant(m, alpha, opts, context,
+                           progress=lambda s: print(f"  {s}", file=sys.stderr, flush=True))
+            results.append(r)
+            print(_row(r), flush=True)
+    if args.level in ("shader", "both"):
+        shader_results, clean_ok = _shader_level(names)
+        clean["shader"] = clean_ok
+        for r in shader_results:
+            results.append(r)
+            print(_row(r), flush=True)
+    missed = [r.name for r in results if r.caught_by is None]
+    clean_ok = all(all(v.values()) if isinstance(v, dict) else v for v in clean.values())
+    seconds = time.perf_counter() - start
+    files = sorted({r.file for r in results})
+    print(f"{len(results) - len(missed)} of {len(results)} defects caught, in {len(files)} "
+          f"shader files; clean shaders {'pass' if clean_ok else 'FAIL'}; {seconds:.0f} s")
+    if missed:
+        print("not caught: " + ", ".join(missed))
+    if args.json is not None:
+        write_json(args.json, {"seconds": seconds, "clean": clean, "files": files,
+                               "mutants": [r.to_json() for r in results]})
+    return 0 if not missed and clean_ok and results else 1

@@ -1,0 +1,164 @@
+"""`vpt validate` on the CI corpus, and the companions that show its verdict can fail: injected
+bias at the image, tile and pixel level of real replicates, NaN samples, and deliberately wrong
+renders (env rotated by 90 degrees, a Gaussian pixel filter on the Mitsuba side, the firefly
+clamp on). Seeds are fixed (master seed 1) and never re-picked.
+"""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from oracle.cli.main import main
+from oracle.stats.image_test import TILE, compare_images
+from oracle.verdicts.validate import (
+    SUITE_ALPHA,
+    ValidateOptions,
+    corpus,
+    mitsuba_replicates,
+    plan_scene,
+    scene_alpha,
+    validate_scene,
+    vulkan_replicates,
+)
+
+SCENES = Path(__file__).resolve().parents[1] / "scenes"
+ALPHA = scene_alpha(SUITE_ALPHA, len(corpus()))
+
+
+@pytest.fixture(scope="module")
+def ctx():
+    from vulkan_pt.renderer import open_context
+
+    return open_context("lavapipe")
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("reference-cache")
+
+
+def test_ci_corpus_passes_with_json_and_junit(tmp_path, cache, monkeypatch, capsys):
+    monkeypatch.setenv("VPT_CACHE_DIR", str(cache))
+    js, junit = tmp_path / "validate.json", tmp_path / "validate.xml"
+    code = main(["validate", "--json", str(js), "--junit", str(junit), "--maps",
+                 str(tmp_path / "maps")])
+    out = capsys.readouterr().out
+    print(out)  # the per-scene figures land in the CI log
+    report = json.loads(js.read_text())
+    names = {s["name"] for s in report["scenes"]}
+    assert names == {p.stem for p in corpus()} and len(names) >= 10
+    failed = [s["name"] + ": " + "; ".join(s["failures"]) for s in report["scenes"]
+              if not s["passed"]]
+    assert code == 0 and not failed, failed
+    suite = ET.parse(junit).getroot()
+    assert suite.get("tests") == str(len(names)) and suite.get("failures") == "0"
+    for s in report["scenes"]:
+        v = s["verdict"]
+        assert 0.0 < v["p_value"] <= 1.0 and v["rel_bias_ci"][0] <= v["rel_bias_ci"][1]
+        assert s["shader_invalid"]["nan"] == 0 and s["shader_invalid"]["inf"] == 0
+        assert (tmp_path / "maps" / f"{s['name']}_z.exr").is_file()
+
+
+@pytest.fixture(scope="module")
+def cornell(ctx, cache):
+    """One scene's plan and replicates at its CI budget, shared by the injected-bias tests."""
+    opts = ValidateOptions(cache_dir=cache)
+    plan = plan_scene(SCENES / "cornell.json", opts, ctx)
+    a = vulkan_replicates(plan.scene, plan.vulkan, plan.budget.replicates, opts, ctx).images
+    b = mitsuba_replicates(plan.scene, plan.mitsuba, plan.budget.reference_replicates,
+                           opts).images
+    return plan, a.astype(np.float64), b.astype(np.float64)
+
+
+def test_unmodified_replicates_pass(cornell):
+    plan, a, b = cornell
+    assert compare_images(a, b, ALPHA, plan.weights).passed
+
+
+def test_a_global_bias_twice_the_detectable_is_caught(cornell):
+    plan, a, b = cornell
+    mdb = compare_images(a, b, ALPHA, plan.weights).rel_mdb_image
+    v = compare_images(a * (1 + 2 * mdb), b, ALPHA, plan.weights)
+    assert not v.passed and v.level("image").p_value <= v.level("image").per_test_level * 3
+
+
+def test_a_bias_in_one_tile_is_caught_at_the_tile_level(cornell):
+    plan, a, b = cornell
+    v0 = compare_images(a, b, ALPHA, plan.weights)
+    mdb = np.where(np.isfinite(v0.tile_rel_mdb), v0.tile_rel_mdb, np.inf)
+    median = np.median(mdb[np.isfinite(mdb)])
+    ty, tx = np.unravel_index(int(np.argmin(np.abs(mdb - median))), mdb.shape)  # a median tile
+    biased = a.copy()
+    biased[:, ty * TILE:(ty + 1) * TILE, tx * TILE:(tx + 1) * TILE] *= 1 + 2 * mdb[ty, tx]
+    v = compare_images(biased, b, ALPHA, plan.weights)
+    assert not v.passed and v.level("tile").worst["index"][:2] == [ty, tx]
+
+
+def test_one_biased_pixel_is_caught_at_the_pixel_level(cornell):
+    plan, a, b = cornell
+    biased = a.copy()
+    sd = a[:, 30, 30, 1].std(ddof=1)
+    biased[:, 30, 30, 1] += 12 * sd  # one pixel, one channel: invisible in any aggregate
+    v = compare_images(biased, b, ALPHA, plan.weights)
+    assert not v.passed and v.level("pixel").worst["index"] == [30, 30, 1]
+    assert v.level("image").p_value > ALPHA
+
+
+def test_a_nan_in_one_replicate_fails(cornell):
+    plan, a, b = cornell
+    bad = a.copy()
+    bad[3, 10, 10, 0] = np.nan
+    v = compare_images(bad, b, ALPHA, plan.weights)
+    assert not v.passed and v.nonfinite["a"] == 1
+
+
+def test_env_rotated_by_90_degrees_is_detected(ctx, cache):
+    opts = ValidateOptions(cache_dir=cache)
+    plan = plan_scene(SCENES / "rosetta_env_ramp.json", opts, ctx)
+    rotated = plan.scene
+    rotated.env.rotation_y_deg += 90.0  # the Vulkan side only: Mitsuba renders from plan.scene
+    a = vulkan_replicates(rotated, plan.vulkan, plan.budget.replicates, opts, ctx)
+    rotated.env.rotation_y_deg -= 90.0
+    b = mitsuba_replicates(plan.scene, plan.mitsuba, plan.budget.reference_replicates, opts)
+    assert not compare_images(a.images, b.images, ALPHA, plan.weights).passed
+
+
+def test_gaussian_pixel_filter_is_detected(ctx, tmp_path, monkeypatch):
+    import reference.exporter as exporter
+
+    original = exporter._sensor_dict
+
+    def gaussian_sensor(scene, settings):
+        d = original(scene, settings)
+        d["film"]["rfilter"] = {"type": "gaussian"}
+        return d
+
+    monkeypatch.setattr(exporter, "_sensor_dict", gaussian_sensor)
+    report = validate_scene(SCENES / "rosetta_card.json", ALPHA,
+                            ValidateOptions(cache_dir=tmp_path), ctx)
+    assert not report.passed
+
+
+def test_firefly_clamp_bias_is_detected(ctx, cache):
+    """The clamp trades bias for variance: at the seed's default of 10 validate must fail."""
+    report = validate_scene(SCENES / "cornell.json", ALPHA,
+                            ValidateOptions(cache_dir=cache, max_clamp=10.0), ctx)
+    assert not report.passed and report.verdict.rel_bias < 0
+
+
+def test_bad_arguments_are_input_errors(capsys):
+    assert main(["validate", "--alpha", "0"]) == 2
+    assert main(["validate", "no/such/scene.json"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(line.startswith("vpt validate: error:") for line in err)
+
+
+def test_the_scene_level_is_the_suites_sidak_share():
+    assert ALPHA == pytest.approx(1 - (1 - SUITE_ALPHA) ** (1 / len(corpus())))
+    assert replace(ValidateOptions(), alpha=0.01).alpha == 0.01

@@ -1,0 +1,157 @@
+"""The image-level half of the defect catalogue: deliberate bugs in the stages and the includes
+that no compute kernel runs (the bounce loop, roulette, accumulation, pixel filter, vertex
+interpolation, normal and texture handling, alpha, lights, miss shaders).
+
+Each entry is a unique text replacement, as in :mod:`vulkan_pt.harness.mutations`; its
+``caught_by`` names the corpus scenes on which `vpt validate` must reject it, as
+``validate:<scene>``, in the order tried (the cheapest that shows it first). Keep this data.
+"""
+
+from __future__ import annotations
+
+from vulkan_pt.harness.mutations import Mutation
+
+RGEN = "reference_view.rgen"
+CHIT = "closesthit.rchit"
+SURF = "include/surface.glsl"
+
+
+def _m(name: str, file: str, find: str, replace: str, description: str,
+       *scenes: str) -> Mutation:
+    return Mutation(name, file, find, replace, description,
+                    tuple(f"validate:{s}" for s in scenes))
+
+
+IMAGE_MUTATIONS: tuple[Mutation, ...] = (
+    # ---- the bounce loop, roulette and accumulation (reference_view.rgen) --------------------
+    _m("rr_survivor_not_reweighted", RGEN, "      throughput /= survive;\n", "",
+       "a path that survives Russian roulette is not divided by its survival probability",
+       "cornell", "emissive"),
+    _m("rr_weight_sqrt", RGEN, "throughput /= survive;", "throughput /= sqrt(survive);",
+       "roulette survivors are divided by sqrt(q) instead of q: long paths under-weighted",
+       "cornell", "emissive"),
+    _m("last_vertex_not_traced", RGEN, "depth <= pc.max_bounces; ++depth",
+       "depth < pc.max_bounces; ++depth",
+       "the loop stops one segment early: what the last bounce reaches (emission, env) is lost",
+       "furnace", "emissive"),
+    _m("throughput_weight_clamped", RGEN, "throughput *= path.weight;",
+       "throughput *= min(path.weight, vec3(1.0));",
+       "the continuation weight f cos / pdf is clamped at 1 (a 'firefly fix' that biases)",
+       "furnace", "env_glossy", "cornell"),
+    _m("pixel_jitter_centred", RGEN, "vec2 jitter = vec2(rand_dim(0u), rand_dim(1u));",
+       "vec2 jitter = vec2(0.5);",
+       "no pixel jitter: every camera ray through the pixel centre (a point filter)",
+       "rosetta_card", "alpha"),
+    _m("pixel_jitter_half_width", RGEN, "vec2 jitter = vec2(rand_dim(0u), rand_dim(1u));",
+       "vec2 jitter = 0.25 + 0.5 * vec2(rand_dim(0u), rand_dim(1u));",
+       "the box filter is half a pixel wide instead of one",
+       "rosetta_card", "alpha"),
+    _m("accumulation_not_renormalised", RGEN, "vec4(mix(old.rgb, L, t), old.a + invalid)",
+       "vec4(old.rgb + t * L, old.a + invalid)",
+       "the running average adds the new sample's share without scaling the old mean down "
+       "(any convex re-weighting, e.g. 1 / (n + 2), would stay unbiased and is not a defect)",
+       "furnace", "rosetta_card"),
+    _m("camera_rays_mis_weighted", RGEN, "float prev_pdf = -1.0;", "float prev_pdf = 1.0;",
+       "camera rays are treated as BRDF-sampled: the directly seen env is MIS-weighted",
+       "rosetta_env_ramp", "default"),
+    _m("clamp_always_on", RGEN, "if (pc.max_clamp > 0.0 && peak > pc.max_clamp)",
+       "if (peak > 10.0)",
+       "the firefly clamp ignores 'off' and clamps at 10",
+       "cornell", "emissive"),
+    # ---- hit-point reconstruction (closesthit, surface.glsl) ----------------------------------
+    _m("barycentrics_rotated", CHIT,
+       "vec3 bary = vec3(1.0 - hit_bary.x - hit_bary.y, hit_bary.x, hit_bary.y);",
+       "vec3 bary = vec3(hit_bary.x, hit_bary.y, 1.0 - hit_bary.x - hit_bary.y);",
+       "barycentric weights assigned to the wrong vertices (all interpolated attributes)",
+       "rosetta_card", "normal_map", "default"),
+    _m("uv_of_first_vertex", SURF,
+       "return b.x * t.v0.uv + b.y * t.v1.uv + b.z * t.v2.uv;", "return t.v0.uv;",
+       "texture coordinates not interpolated: the first vertex's uv for the whole triangle",
+       "rosetta_card", "default"),
+    _m("normal_interpolation_swapped", SURF,
+       "vec3 n_obj = bary.x * t.v0.normal + bary.y * t.v1.normal + bary.z * t.v2.normal;",
+       "vec3 n_obj = bary.z * t.v0.normal + bary.y * t.v1.normal + bary.x * t.v2.normal;",
+       "vertex normals interpolated with the weights of other vertices",
+       "env_glossy", "cornell"),
+    _m("shading_normal_is_geometric", SURF, "s.ns = ensure_normal_consistency(n * side, s.ng, v);",
+       "s.ns = s.ng;",
+       "shading with the geometric normal: smooth and normal-mapped surfaces shade flat",
+       "env_glossy", "normal_map"),
+    _m("direction_valid_shading_only", "include/shading_frame.glsl",
+       "return dot(l, f.ng) > 0.0 && dot(l, f.ns) > 0.0;", "return dot(l, f.ns) > 0.0;",
+       "light and continuation directions checked against the shading normal only: at "
+       "silhouettes and under normal maps, directions below the geometric surface pass",
+       "normal_map", "env_glossy"),
+    _m("normal_scale_on_z", SURF, "ts.xy *= m.normal_scale;", "ts.z *= m.normal_scale;",
+       "the normal-map scale multiplies the z component instead of x and y",
+       "normal_map", "rosetta_card"),
+    _m("tangent_sign_ignored", SURF,
+       "float sign_w = (t4.w < 0.0 ? -1.0 : 1.0) * (det < 0.0 ? -1.0 : 1.0);",
+       "float sign_w = 1.0;",
+       "the tangent's handedness w and the instance's mirroring are ignored (bitangent sign)",
+       "normal_map", "rosetta_card"),
+    _m("roughness_from_blue", SURF, "s.roughness *= mr.g;", "s.roughness *= mr.b;",
+       "roughness read from the metallicRoughness texture's blue channel (glTF: green)",
+       "default", "rosetta_card"),
+    _m("linear_texture_as_srgb", SURF, "s.roughness *= mr.g;", "s.roughness *= pow(mr.g, 2.2);",
+       "the linear metallicRoughness texture decoded as sRGB",
+       "default", "rosetta_card"),
+    _m("base_color_texture_ignored", SURF,
+       "if (m.base_color_tex >= 0) s.base_color *= sample_texture(m.base_color_tex, s.uv).rgb;",
+       "",
+       "the base colour texture is not applied",
+       "rosetta_card", "default"),
+    _m("emissive_texture_ignored", SURF,
+       "if (m.emissive_tex >= 0) s.emission *= sample_texture(m.emissive_tex, s.uv).rgb;", "",
+       "the emissive texture is not applied",
+       "emissive"),
+    _m("offset_along_ray", CHIT, "vec3 origin = offset_ray(s.position, s.ng);",
+       "vec3 origin = s.position;",
+       "continuation and shadow rays start on the surface: self-intersection ('shadow acne')",
+       "cornell", "furnace"),
+    # ---- alpha (surface.glsl, any-hit, shadow rays) --------------------------------------------
+    _m("blend_coverage_squared", SURF, "if (m.alpha_mode == ALPHA_MODE_BLEND) return u < a;",
+       "if (m.alpha_mode == ALPHA_MODE_BLEND) return u < a * a;",
+       "BLEND keeps the surface with probability alpha^2",
+       "alpha"),
+    _m("mask_cutoff_shifted", SURF, "return a >= m.alpha_cutoff;",
+       "return a >= m.alpha_cutoff + 0.25;",
+       "MASK compares alpha against cutoff + 0.25",
+       "alpha"),
+    _m("texture_alpha_ignored", SURF,
+       "if (HAS_TEXTURES && m.base_color_tex >= 0) a *= sample_texture(m.base_color_tex, uv).a;",
+       "",
+       "the base colour texture's alpha is ignored by MASK and BLEND",
+       "alpha"),
+    _m("anyhit_fixed_coin", "anyhit.rahit", "u32_to_unit_float(h))) ignoreIntersectionEXT;",
+       "0.5)) ignoreIntersectionEXT;",
+       "BLEND's random number is a constant 0.5: coverage becomes a threshold",
+       "alpha"),
+    _m("shadow_rays_opaque", CHIT, "if (!HAS_ALPHA) flags |= gl_RayFlagsOpaqueEXT;",
+       "flags |= gl_RayFlagsOpaqueEXT;",
+       "shadow rays treat alpha-tested surfaces as opaque",
+       "alpha"),
+    # ---- lights and misses --------------------------------------------------------------------
+    _m("directional_no_cosine", "include/directional_nee.glsl",
+       "direct += f * wi.z * DIRECTIONAL_LIGHT(i).irradiance.rgb;",
+       "direct += f * DIRECTIONAL_LIGHT(i).irradiance.rgb;",
+       "directional NEE forgets the cosine at the receiver",
+       "cornell", "alpha"),
+    _m("directional_reversed", "include/directional_nee.glsl",
+       "vec3 l = -DIRECTIONAL_LIGHT(i).direction.xyz;",
+       "vec3 l = DIRECTIONAL_LIGHT(i).direction.xyz;",
+       "the light direction is used as the direction towards the light (glTF: it propagates)",
+       "cornell", "alpha"),
+    _m("shadow_miss_blocks", "shadow_miss.rmiss", "shadow.visible = 1u;", "shadow.visible = 0u;",
+       "the shadow miss shader reports 'occluded': no direct light reaches anything",
+       "cornell", "default"),
+    _m("miss_without_mis", "miss.rmiss", "env_miss_radiance(e, dir, path.pdf, ENV_NEE);",
+       "env_miss_radiance(e, dir, path.pdf, false);",
+       "BRDF-sampled rays reaching the env take weight 1 although env NEE also counts them",
+       "env_glossy", "default"),
+    _m("env_rotation_inverted", "include/env.glsl",
+       "return vec3(e.cos_rot * d.x - e.sin_rot * d.z, d.y, e.sin_rot * d.x + e.cos_rot * d.z);",
+       "return vec3(e.cos_rot * d.x + e.sin_rot * d.z, d.y, -e.sin_rot * d.x + e.cos_rot * d.z);",
+       "the env map's rotation about +Y has the wrong sign",
+       "env_glossy"),
+)
