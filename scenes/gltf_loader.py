@@ -7,7 +7,6 @@ primitives, metal-roughness materials, perspective cameras and directional light
 
 from __future__ import annotations
 
-import base64
 import json
 import math
 import struct
@@ -16,12 +15,12 @@ from dataclasses import dataclass, field
 from io import BytesIO
 from pathlib import Path
 from typing import Any
-from urllib.parse import unquote
 
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from scenes.errors import InputError
+from scenes.gltf_uri import decode_data_uri, is_data_uri, resolve_file_uri
 from scenes.model import (
     AlphaMode,
     Camera,
@@ -37,7 +36,13 @@ from scenes.tangents import uv_tangents
 
 SUPPORTED_EXTENSIONS = frozenset({"KHR_lights_punctual", "KHR_materials_emissive_strength"})
 MAX_TEXTURE_SIDE = 16384
+# 64 M texels (8192 x 8192, 256 MiB as RGBA8): a few kilobytes of PNG can claim 16384 x 16384,
+# which would decode to 1 GiB; refused from the header before decoding.
+MAX_TEXTURE_PIXELS = 1 << 26
 MAX_TRIANGLES = 50_000_000  # instanced, over the whole scene
+MAX_JSON_BYTES = 64 << 20  # a .gltf file or a GLB's JSON chunk; data: URIs included
+# An accessor without a bufferView is all zeros: memory the file does not pay for, so bounded.
+MAX_ZERO_ACCESSOR_BYTES = 64 << 20
 
 _GLB_MAGIC = 0x46546C67  # "glTF"
 _CHUNK_JSON = 0x4E4F534A
@@ -54,6 +59,22 @@ _COMPONENT_DTYPES = {
 # Normalized integers map to [0, 1] (unsigned) or [-1, 1] (signed, max(c / MAX, -1)).
 _NORMALIZE_DIVISOR = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0, 5125: 4294967295.0}
 _TYPE_COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+_COMPONENT_NAMES = {
+    5120: "byte",
+    5121: "unsigned byte",
+    5122: "short",
+    5123: "unsigned short",
+    5125: "unsigned int",
+    5126: "float",
+}
+# glTF 2.0 (without KHR_mesh_quantization): the component types each attribute may use;
+# integer texture coordinates must be normalized.
+_ATTRIBUTE_COMPONENTS = {
+    "POSITION": frozenset({5126}),
+    "NORMAL": frozenset({5126}),
+    "TANGENT": frozenset({5126}),
+    "TEXCOORD_0": frozenset({5126, 5121, 5123}),
+}
 _WRAP_MODES = {10497, 33071, 33648}
 _ALPHA_MODES = {"OPAQUE": AlphaMode.OPAQUE, "MASK": AlphaMode.MASK, "BLEND": AlphaMode.BLEND}
 
@@ -121,11 +142,19 @@ class _Loader:
             self.scene.files.append(file)
 
     def _read_document(self) -> dict[str, Any]:
+        is_glb = self.path.suffix.lower() == ".glb"
+        size = self.path.stat().st_size
+        if not is_glb and size > MAX_JSON_BYTES:
+            raise self._error(f"{size}-byte glTF JSON exceeds the limit of {MAX_JSON_BYTES} bytes")
         data = self.path.read_bytes()
-        if self.path.suffix.lower() == ".glb" or data[:4] == b"glTF":
+        if is_glb or data[:4] == b"glTF":
             json_bytes = self._split_glb(data)
         else:
             json_bytes = data
+        if len(json_bytes) > MAX_JSON_BYTES:
+            raise self._error(
+                f"{len(json_bytes)}-byte JSON chunk exceeds the limit of {MAX_JSON_BYTES} bytes"
+            )
         try:
             doc = json.loads(json_bytes.decode("utf-8-sig"))
         except UnicodeDecodeError as exc:
@@ -134,6 +163,8 @@ class _Loader:
             raise self._error(
                 f"malformed JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
             ) from exc
+        except RecursionError as exc:
+            raise self._error("malformed JSON: nested too deeply") from exc
         if not isinstance(doc, dict):
             raise self._error("malformed glTF: the top level is not a JSON object")
         return doc
@@ -346,14 +377,16 @@ class _Loader:
         attrs = prim.get("attributes", {})
         if "POSITION" not in attrs:
             raise self._error(f"{label}: no POSITION attribute")
-        positions = self._accessor(attrs["POSITION"], f"{label} POSITION", 3)
+        positions = self._accessor(attrs["POSITION"], f"{label} POSITION", 3, "POSITION")
         n = len(positions)
         if not np.all(np.isfinite(positions)):
             bad = int(np.argmax(~np.all(np.isfinite(positions), axis=1)))
             raise self._error(f"{label}: non-finite (NaN or Inf) position at vertex {bad}")
 
         if "indices" in prim:
-            flat = self._accessor(prim["indices"], f"{label} indices", 1, index_buffer=True)[:, 0]
+            flat = self._accessor(
+                prim["indices"], f"{label} indices", 1, index_buffer=True
+            )[:, 0]
         else:
             flat = np.arange(n, dtype=np.uint32)
         if len(flat) % 3 != 0:
@@ -371,7 +404,7 @@ class _Loader:
         def optional(attr: str, comps: int) -> np.ndarray | None:
             if attr not in attrs:
                 return None
-            values = self._accessor(attrs[attr], f"{label} {attr}", comps)
+            values = self._accessor(attrs[attr], f"{label} {attr}", comps, attr)
             if len(values) != n:
                 raise self._error(f"{label}: {attr} has {len(values)} entries, POSITION has {n}")
             if not np.all(np.isfinite(values)):
@@ -399,9 +432,18 @@ class _Loader:
         )
 
     def _accessor(
-        self, index: Any, what: str, ncomp: int, index_buffer: bool = False
+        self,
+        index: Any,
+        what: str,
+        ncomp: int,
+        attribute: str | None = None,
+        index_buffer: bool = False,
     ) -> np.ndarray:
-        """Decode accessor ``index`` to (count, ncomp) float32, or uint32 for an index buffer."""
+        """Decode accessor ``index`` to (count, ncomp) float32, or uint32 for an index buffer.
+
+        Sizes are checked against the header (count, offsets, stride, the buffer's length) before
+        anything is allocated, so an absurd count costs nothing.
+        """
         acc = self._item("accessors", index, what)
         where = f"{what} (accessor {index})"
         if "sparse" in acc:
@@ -420,9 +462,15 @@ class _Loader:
         dtype = _COMPONENT_DTYPES[ctype]
         if index_buffer and ctype not in (5121, 5123, 5125):
             raise self._error(f"{where}: indices must be unsigned byte, short or int")
+        self._check_attribute_components(acc, ctype, attribute, where)
         elem = dtype.itemsize * comps
 
         if "bufferView" not in acc:
+            if count * elem > MAX_ZERO_ACCESSOR_BYTES:
+                raise self._error(
+                    f"{where}: {count} elements without a bufferView (all zeros) would take "
+                    f"{count * elem} bytes, limit {MAX_ZERO_ACCESSOR_BYTES}"
+                )
             raw = np.zeros((count, comps), dtype=dtype)  # spec: no bufferView means zeros
         else:
             view_index = acc["bufferView"]
@@ -435,9 +483,20 @@ class _Loader:
                     f"bufferView {view_index}: bytes [{view_offset}, {view_offset + view_length})"
                     f" out of range of buffer {view.get('buffer')} ({len(data)} bytes)"
                 )
+            if "byteStride" in view:
+                declared = view["byteStride"]
+                valid = isinstance(declared, int) and 4 <= declared <= 252 and declared % 4 == 0
+                if not valid:
+                    raise self._error(
+                        f"bufferView {view_index}: byteStride {declared!r} must be a multiple "
+                        "of 4 in [4, 252]"
+                    )
             stride = int(view.get("byteStride", 0)) or elem
             if stride < elem:
-                raise self._error(f"bufferView {view_index}: byteStride {stride} < element size")
+                raise self._error(
+                    f"bufferView {view_index}: byteStride {stride} < element size {elem} of "
+                    f"{where}: consecutive elements would overlap"
+                )
             offset = int(acc.get("byteOffset", 0))
             needed = offset + stride * (count - 1) + elem if count else 0
             if offset < 0 or needed > view_length:
@@ -459,6 +518,21 @@ class _Loader:
             return np.maximum(values, -1.0).astype(np.float32)
         return raw.astype(np.float32)
 
+    def _check_attribute_components(
+        self, acc: dict[str, Any], ctype: int, attribute: str | None, where: str
+    ) -> None:
+        allowed = _ATTRIBUTE_COMPONENTS.get(attribute or "")
+        if allowed is None:
+            return
+        if ctype not in allowed:
+            names = ", ".join(_COMPONENT_NAMES[c] for c in sorted(allowed))
+            raise self._error(
+                f"{where}: componentType {ctype} ({_COMPONENT_NAMES[ctype]}) not allowed for "
+                f"{attribute} (allowed: {names})"
+            )
+        if ctype != 5126 and not acc.get("normalized", False):
+            raise self._error(f"{where}: integer {attribute} must be normalized")
+
     def _buffer(self, index: Any, referrer: str) -> bytes:
         if index in self._buffers:
             return self._buffers[index]
@@ -467,7 +541,7 @@ class _Loader:
         if not isinstance(length, int) or length < 0:
             raise self._error(f"buffer {index}: bad byteLength {length!r}")
         if "uri" in buf:
-            data = self._read_uri(buf["uri"], f"buffer {index}")
+            data, _ = self._read_uri(buf["uri"], f"buffer {index}")
         elif self.glb_bin is not None and index == 0:
             data = self.glb_bin
         else:
@@ -477,22 +551,17 @@ class _Loader:
         self._buffers[index] = data
         return data
 
-    def _read_uri(self, uri: str, what: str) -> bytes:
-        if uri.startswith("data:"):
-            header, _, payload = uri.partition(",")
-            if not header.endswith(";base64"):
-                raise self._error(f"{what}: only base64 data: URIs are supported")
-            try:
-                return base64.b64decode(payload, validate=True)
-            except ValueError as exc:
-                raise self._error(f"{what}: bad base64 in data: URI ({exc})") from exc
-        if "://" in uri:
-            raise self._error(f"{what}: remote URI {uri!r} unsupported")
-        file = (self.path.parent / unquote(uri)).resolve()
+    def _read_uri(self, uri: Any, what: str) -> tuple[bytes, Path]:
+        """The bytes a URI names and the file they came from (the glTF itself for data:)."""
+        if not isinstance(uri, str):
+            raise self._error(f"{what}: uri must be a string, got {uri!r}")
+        if is_data_uri(uri):
+            return decode_data_uri(uri, self.path, what), self.path
+        file = resolve_file_uri(uri, self.path, what)
         if not file.is_file():
             raise InputError(file, f"{what} file not found (referenced by {self.path})")
         self._record(file)
-        return file.read_bytes()
+        return file.read_bytes(), file
 
     # ---- materials and textures -------------------------------------------------------------
 
@@ -576,13 +645,7 @@ class _Loader:
         image = self._item("images", image_index, f"texture {index}")
         what = f"image {image_index}"
         if "uri" in image:
-            uri = image["uri"]
-            data = self._read_uri(uri, what)
-            source = (
-                self.path
-                if uri.startswith("data:")
-                else (self.path.parent / unquote(uri)).resolve()
-            )
+            data, source = self._read_uri(image["uri"], what)
         elif "bufferView" in image:
             view_index = image["bufferView"]
             view = self._item("bufferViews", view_index, what)
@@ -616,16 +679,21 @@ class _Loader:
 
 
 def _decode_image(data: bytes, source: Path, what: str) -> np.ndarray:
-    """PNG/JPEG bytes -> (H, W, 4) uint8, top row first (pillow's order, glTF's too)."""
+    """PNG/JPEG bytes -> (H, W, 4) uint8, top row first (pillow's order, glTF's too).
+
+    The size comes from the header (pillow opens lazily) and is checked before decoding.
+    """
+    png_size = _png_header_size(data)
+    if png_size is not None:  # before pillow, which refuses some sizes with vaguer messages
+        _check_texture_size(*png_size, source, what)
     try:
-        with Image.open(BytesIO(data)) as img:
+        with warnings.catch_warnings():
+            # Our own limit is below pillow's; its warning would be a second line on stderr.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            img = Image.open(BytesIO(data))
+        with img:
             width, height = img.size
-            if width > MAX_TEXTURE_SIDE or height > MAX_TEXTURE_SIDE:
-                raise InputError(
-                    source,
-                    f"{what}: {width}x{height} texture exceeds "
-                    f"{MAX_TEXTURE_SIDE}x{MAX_TEXTURE_SIDE}",
-                )
+            _check_texture_size(width, height, source, what)
             if img.format not in ("PNG", "JPEG"):
                 raise InputError(source, f"{what}: image format {img.format} unsupported")
             if img.mode.startswith("I;16") or img.mode == "I":
@@ -638,8 +706,36 @@ def _decode_image(data: bytes, source: Path, what: str) -> np.ndarray:
             return np.ascontiguousarray(np.asarray(img.convert("RGBA"), dtype=np.uint8))
     except InputError:
         raise
-    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as exc:
+    except Image.DecompressionBombError as exc:  # pillow's own limit, from the header too
+        raise InputError(
+            source, f"{what}: texture has more than {MAX_TEXTURE_PIXELS} texels ({exc})"
+        ) from exc
+    except UnidentifiedImageError as exc:  # its message names a BytesIO, not the file
+        raise InputError(source, f"{what}: cannot decode image (not a PNG or JPEG)") from exc
+    except (OSError, ValueError) as exc:
         raise InputError(source, f"{what}: cannot decode image ({exc})") from exc
+
+
+def _png_header_size(data: bytes) -> tuple[int, int] | None:
+    """(width, height) from a PNG's IHDR chunk (always first, at a fixed offset), else None."""
+    if data[:8] != b"\x89PNG\r\n\x1a\n" or data[12:16] != b"IHDR" or len(data) < 24:
+        return None
+    width, height = struct.unpack(">II", data[16:24])
+    return width, height
+
+
+def _check_texture_size(width: int, height: int, source: Path, what: str) -> None:
+    if width < 1 or height < 1:
+        raise InputError(source, f"{what}: {width}x{height} texture is empty")
+    if width > MAX_TEXTURE_SIDE or height > MAX_TEXTURE_SIDE:
+        raise InputError(
+            source,
+            f"{what}: {width}x{height} texture exceeds {MAX_TEXTURE_SIDE}x{MAX_TEXTURE_SIDE}",
+        )
+    if width * height > MAX_TEXTURE_PIXELS:
+        raise InputError(
+            source, f"{what}: {width}x{height} texture has more than {MAX_TEXTURE_PIXELS} texels"
+        )
 
 
 def _quat_to_matrix(q: np.ndarray, loader: _Loader, node: int) -> np.ndarray:

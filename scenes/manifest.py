@@ -61,6 +61,8 @@ def load_manifest(path: Path) -> Manifest:
         raise InputError(
             path, f"malformed JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
         ) from exc
+    except RecursionError as exc:
+        raise InputError(path, "malformed JSON: nested too deeply") from exc
     if not isinstance(raw, dict):
         raise InputError(path, "a manifest must be a JSON object")
 
