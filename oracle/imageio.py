@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from oracle.atomic_write import atomic_output
 from scenes.errors import InputError
 
 # Attributes OpenEXR writes itself; callers' string attributes must not shadow them.
@@ -77,14 +78,8 @@ def write_exr(
             raise TypeError(f"header attribute {key!r} must be a str, got {type(value).__name__}")
         attributes[key] = value
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with OpenEXR.File(attributes, channels) as f:
-            f.write(str(tmp))
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    with atomic_output(path) as tmp, OpenEXR.File(attributes, channels) as f:
+        f.write(str(tmp))
 
 
 def read_exr(path: Path) -> tuple[np.ndarray, dict[str, str]]:
@@ -163,9 +158,9 @@ def tonemap_to_srgb8(rgb: np.ndarray, exposure: float = 1.0) -> np.ndarray:
 
 
 def write_png_preview(path: Path, rgb: np.ndarray, exposure: float = 1.0) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(tonemap_to_srgb8(rgb, exposure)).save(path)
+    """Tonemapped 8-bit sRGB PNG, written atomically."""
+    with atomic_output(Path(path)) as tmp:
+        Image.fromarray(tonemap_to_srgb8(rgb, exposure)).save(tmp, format="PNG")
 
 
 def git_revision(repo_dir: Path) -> str:

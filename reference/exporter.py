@@ -23,6 +23,7 @@ The mapping (docs/conventions.md is the contract; each choice is stated where it
 from __future__ import annotations
 
 import math
+import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
@@ -455,5 +456,11 @@ def export_xml(scene: Scene, settings: RenderSettings, out_dir: Path) -> Path:
 
     ET.indent(root)
     path = out_dir / "scene.xml"
-    ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
+    # Written last and atomically: an interrupted export has no scene.xml, never a torn one.
+    tmp = path.with_name(f".scene.xml.{os.getpid()}.tmp")
+    try:
+        ET.ElementTree(root).write(tmp, encoding="utf-8", xml_declaration=True)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path

@@ -17,6 +17,8 @@ import hashlib
 import json
 import os
 import time
+import warnings
+import zipfile
 from dataclasses import asdict
 from pathlib import Path
 
@@ -108,7 +110,10 @@ def cache_key(scene: Scene, settings: RenderSettings, replicates: int, variant: 
 # ---------------------------------------------------------------------- cache files
 
 
-def _load_cached(cache_dir: Path, key: str) -> ReplicateResult | None:
+def _load_cached(
+    cache_dir: Path, key: str, shape: tuple[int, int, int]
+) -> ReplicateResult | None:
+    """The cached result of ``key`` if it is whole and of ``shape``; None means render again."""
     npz, meta = cache_dir / f"{key}.npz", cache_dir / f"{key}.json"
     if not (npz.is_file() and meta.is_file()):
         return None
@@ -118,8 +123,10 @@ def _load_cached(cache_dir: Path, key: str) -> ReplicateResult | None:
             images = {k: arrays[k] for k in ("mean", "variance_of_mean", "images")}
         info.pop("replicates", None)
         result = ReplicateResult(**images, **info)
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
         return None  # a torn or foreign file: render again and overwrite it
+    if result.mean.shape != shape or result.variance_of_mean.shape != shape:
+        return None  # a foreign entry under this key: its arrays do not fit the request
     result.info["cache_hit"] = True
     return result
 
@@ -182,7 +189,7 @@ def render_reference(
     key = cache_key(scene, settings, replicates, variant)
     cache_dir = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     if use_cache:
-        cached = _load_cached(cache_dir, key)
+        cached = _load_cached(cache_dir, key, (settings.height, settings.width, 3))
         if cached is not None:
             return cached
 
@@ -205,5 +212,8 @@ def render_reference(
         },
     )
     if use_cache:
-        _store(cache_dir, result)
+        try:
+            _store(cache_dir, result)
+        except OSError as exc:  # the result is good; only the next run pays for the failure
+            warnings.warn(f"{cache_dir}: reference not cached ({exc})", stacklevel=2)
     return result

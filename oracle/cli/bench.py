@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from oracle.cli.common import DEFAULT_SCENE, write_json
+from oracle.cli.limits import MAX_BENCH_TRIANGLES, MAX_SPP, check_image_size, check_int
+from oracle.cli.output_paths import check_output_file
 from scenes import load_scene
 from scenes.model import Camera, Instance, Material, Mesh, Scene
 from scenes.settings import RenderSettings
@@ -52,7 +54,17 @@ def sphere_mesh(triangles: int) -> Mesh:
     )
 
 
+def check_options(args: argparse.Namespace) -> None:
+    """Before any work: the sizes (memory), the frame count, the output path."""
+    check_image_size(args.size, args.size, options=("--size", "--size"))
+    check_int("--frames", args.frames, 1, MAX_SPP)
+    check_int("--blas-triangles", args.blas_triangles, 2, MAX_BENCH_TRIANGLES)
+    if args.json is not None:
+        check_output_file(args.json, "--json")
+
+
 def run(args: argparse.Namespace) -> int:
+    check_options(args)
     scene, manifest = load_scene(args.scene)
     settings = RenderSettings(
         width=args.size,

@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
+import math
 from pathlib import Path
 
+from oracle.atomic_write import write_text_atomic
+from oracle.cli.limits import MAX_CHI2_SAMPLES, MIN_CHI2_SAMPLES, check_int
+from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.shader_checks.chi2_grid import (
     ALPHA,
     GridConfig,
@@ -22,6 +25,7 @@ from oracle.shader_checks.chi2_grid import (
     run_grid,
     select,
 )
+from scenes.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -55,15 +59,33 @@ def _line(r: PointResult) -> str:
             f"dof {r.dof:5d}  {r.seconds:5.2f} s{notes}{extra}")
 
 
+def check_options(args: argparse.Namespace) -> None:
+    """Before the device opens: counts, levels, filters and paths."""
+    check_int("--samples", args.samples, MIN_CHI2_SAMPLES, MAX_CHI2_SAMPLES)
+    if not (math.isfinite(args.alpha) and 0.0 < args.alpha < 1.0):
+        raise InputError(None, f"--alpha {args.alpha} must be in (0, 1)")
+    for option in ("roughness", "theta", "metallic"):
+        value = getattr(args, option)
+        if value is not None and not math.isfinite(value):
+            raise InputError(None, f"--{option} {value} must be finite")
+    if args.shader_dir is not None and not args.shader_dir.is_dir():
+        raise InputError(args.shader_dir, "--shader-dir is not a folder")
+    if args.json is not None:
+        check_output_file(args.json, "--json")
+    check_output_folder(args.dump_dir, "--dump-dir")
+
+
 def run(args: argparse.Namespace) -> int:
     from vulkan_pt.harness.kernels import BrdfKernels
     from vulkan_pt.renderer import open_context
 
+    check_options(args)
     grid = full_grid()
     points = select(grid, args.lobe, args.roughness, args.theta, args.metallic)
     if not points:
-        print("vpt chi2: no grid point matches the filters", file=sys.stderr)
-        return 2
+        filters = {k: getattr(args, k) for k in ("lobe", "roughness", "theta", "metallic")}
+        chosen = ", ".join(f"--{k} {v}" for k, v in filters.items() if v is not None)
+        raise InputError(None, f"no grid point matches {chosen}")
     config = GridConfig(samples=args.samples, alpha=args.alpha, n_tests=len(grid),
                         dump_dir=args.dump_dir)
     ctx = open_context("lavapipe")
@@ -73,6 +95,5 @@ def run(args: argparse.Namespace) -> int:
     print(f"{len(results) - len(failed)} of {len(results)} points passed at the per-point level "
           f"{results[0].level:.3g} (Šidák over {len(grid)} points, family level {args.alpha})")
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps([r.record() for r in results], indent=1) + "\n")
+        write_text_atomic(args.json, json.dumps([r.record() for r in results], indent=1) + "\n")
     return 1 if failed else 0

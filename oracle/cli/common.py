@@ -10,12 +10,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
 
+from oracle.atomic_write import write_text_atomic
+from oracle.cli.limits import MAX_BOUNCES, MAX_SEED, MAX_SPP, check_image_size, check_int
 from scenes import Manifest, Scene, load_scene
-from scenes.errors import InputError
 from scenes.settings import RenderSettings
 
 EXIT_BAD_INPUT = 2
 EXIT_CANNOT_RUN = 3  # no usable Vulkan device, a missing validation layer or Python package
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, what shells report for Ctrl-C
 DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "scenes" / "default.json"
 
 
@@ -47,12 +49,9 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--strict", action="store_true", help="unsupported glTF features are errors")
 
 
-def write_json(path: Path, data: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
-
-MAX_SIDE = 16384
-MAX_SPP = 1 << 24
+def write_json(path: Path, data: dict | list) -> None:
+    """Pretty JSON, written atomically (a temporary name, then a rename)."""
+    write_text_atomic(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
 @dataclass
@@ -76,17 +75,10 @@ def resolve(args: argparse.Namespace, spp: int | None = None) -> LoadedScene:
     height = _pick(args.height, m.height if m else None, 256)
     spp = _pick(spp, m.spp if m else None, 64)
     bounces = _pick(args.max_bounces, m.max_bounces if m else None, 8)
-    for name, value, hi in (
-        ("width", width, MAX_SIDE),
-        ("height", height, MAX_SIDE),
-        ("spp", spp, MAX_SPP),
-        ("max-bounces", bounces, 64),
-    ):
-        low = 0 if name == "max-bounces" else 1
-        if not low <= value <= hi:
-            raise InputError(args.scene, f"--{name} {value} is outside {low}..{hi}")
-    if args.seed < 0 or args.seed >= 2**32:
-        raise InputError(args.scene, f"--seed {args.seed} is outside 0..2^32-1")
+    check_image_size(width, height, args.scene)
+    check_int("--spp", spp, 1, MAX_SPP, args.scene)
+    check_int("--max-bounces", bounces, 0, MAX_BOUNCES, args.scene)
+    check_int("--seed", args.seed, 0, MAX_SEED, args.scene)
     settings = RenderSettings(
         width=width,
         height=height,

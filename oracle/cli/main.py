@@ -1,15 +1,22 @@
-"""`vpt`: the parser of all commands and the one place that turns errors into exit codes."""
+"""`vpt`: the parser of all commands and the one place that turns errors into exit codes.
+
+Every failure the user can cause is one line on stderr, ``vpt COMMAND: error: ...``, and an
+exit code: 2 bad input (files, options, output paths), 3 a machine that cannot run the command,
+130 an interrupt (Ctrl-C; outputs are written atomically, so none is left half-written).
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from collections.abc import Callable
+from typing import NoReturn
 
 from oracle.cli import bench, chi2, mitsuba, render
 from oracle.cli.common import (
     EXIT_BAD_INPUT,
     EXIT_CANNOT_RUN,
+    EXIT_INTERRUPTED,
     MissingDependencyError,
 )
 from scenes.errors import InputError
@@ -18,8 +25,25 @@ from vulkan_pt.errors import DeviceError
 COMMANDS = (render, bench, chi2, mitsuba)
 
 
+class OneLineErrorParser(argparse.ArgumentParser):
+    """argparse's errors as one line (its default adds the usage text) with exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        print(f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def one_line(message: str) -> str:
+    """Control characters (a newline in a file name, an escape sequence) shown escaped, so a
+    message is always exactly one line and cannot drive the terminal."""
+    return "".join(
+        c if c.isprintable() or c == " " else c.encode("unicode_escape").decode("ascii")
+        for c in message
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineErrorParser(
         prog="vpt",
         description="Vulkan ray-tracing reference-view path tracer and its Mitsuba 3 oracle",
     )
@@ -29,6 +53,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _fail(command: str, message: str) -> None:
+    print(f"vpt {command}: error: {one_line(message)}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -36,13 +64,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(handler(args) or 0)
     except InputError as e:
-        print(f"vpt {args.command}: error: {e}", file=sys.stderr)
+        _fail(args.command, str(e))
         return EXIT_BAD_INPUT
     except (DeviceError, MissingDependencyError) as e:
-        print(f"vpt {args.command}: error: {e}", file=sys.stderr)
+        _fail(args.command, str(e))
         return EXIT_CANNOT_RUN
     except KeyboardInterrupt:
-        return 130
+        _fail(args.command, "interrupted; no output was left half-written")
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

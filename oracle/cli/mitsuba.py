@@ -7,9 +7,10 @@ import argparse
 import json
 from pathlib import Path
 
-from oracle.cli.common import add_scene_options, require, resolve
+from oracle.cli.common import add_scene_options, require, resolve, write_json
+from oracle.cli.limits import MAX_REPLICATES, MIN_REPLICATES, check_int, check_replicates
+from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.imageio import write_exr
-from scenes.errors import InputError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -54,6 +55,7 @@ def run_export(args: argparse.Namespace) -> int:
     from reference.exporter import export_xml
 
     loaded = resolve(args)
+    check_output_folder(args.output, "-o/--output")
     path = export_xml(loaded.scene, loaded.settings, args.output)
     print(f"wrote {path}")
     return 0
@@ -63,9 +65,13 @@ def run_reference(args: argparse.Namespace) -> int:
     require("mitsuba", "vpt reference")
     from reference.ground_truth import render_reference
 
-    if args.replicates < 2:
-        raise InputError(None, f"--replicates {args.replicates}: need >= 2")
+    check_int("--replicates", args.replicates, MIN_REPLICATES, MAX_REPLICATES)
     loaded = resolve(args, args.spp)
+    check_replicates(args.replicates, loaded.settings.width, loaded.settings.height)
+    if args.output is not None:
+        check_output_file(args.output, "-o/--output", suffix=".exr")
+    if args.json is not None:
+        check_output_file(args.json, "--json")
     result = render_reference(
         loaded.scene, loaded.settings, replicates=args.replicates, use_cache=not args.no_cache
     )
@@ -75,8 +81,7 @@ def run_reference(args: argparse.Namespace) -> int:
         _write_exr(args.output, result, loaded.scene)
         summary["output"] = str(args.output)
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
+        write_json(args.json, summary)
     bad = sum(result.nonfinite_pixels)
     print(
         f"reference {args.scene}: {result.replicates} x {result.spp} spp, "

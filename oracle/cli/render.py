@@ -11,8 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from oracle.cli.common import add_scene_options, resolve, write_json
+from oracle.cli.limits import MAX_SPP, check_finite, check_int
+from oracle.cli.output_paths import check_output_file
 from oracle.imageio import git_revision, write_exr, write_png_preview
-from scenes.errors import InputError
 from vulkan_pt.renderer import SAMPLERS, PassOptions, Renderer
 
 REPO = Path(__file__).resolve().parents[2]
@@ -70,8 +71,12 @@ def run(args: argparse.Namespace) -> int:
             env_sampling=not args.no_env_sampling,
             directional_lights=lights[args.directional_lights],
         )
-    if args.max_clamp < 0:
-        raise InputError(args.scene, "--max-clamp must be >= 0")
+    check_finite("--max-clamp", args.max_clamp, 0.0)
+    check_int("--denoise-every", args.denoise_every, 0, MAX_SPP)
+    out = args.output or Path("out") / f"{args.scene.stem}.exr"
+    check_output_file(out, "-o/--output", suffix=".exr")
+    if args.stats_json is not None:
+        check_output_file(args.stats_json, "--stats-json")
     options = PassOptions(
         max_clamp=args.max_clamp,
         sampler=args.sampler,
@@ -101,9 +106,6 @@ def run(args: argparse.Namespace) -> int:
 
     stats = renderer.render(settings.spp, progress=not args.no_progress, on_batch=on_batch)
 
-    name = args.scene.stem
-    out = args.output or Path("out") / f"{name}.exr"
-    out.parent.mkdir(parents=True, exist_ok=True)
     image = renderer.accumulation()
     header = {
         "vpt_scene": str(args.scene),
