@@ -85,6 +85,22 @@ def _hash_scene(h, scene: Scene) -> None:
         h.update(b"env:none")
 
 
+# The modules whose code decides what a reference image is: a change to any of them (the
+# exporter, the glTF BRDF plugin, the two-sided emitter, geometry and texture conversion, this
+# renderer) must not be served stale results from the cache.
+RENDERING_SOURCES = ("exporter.py", "gltf_bsdf.py", "two_sided_area.py", "geometry.py",
+                     "textures.py", "mitsuba_env.py", "ground_truth.py")
+
+
+def sources_digest() -> bytes:
+    h = hashlib.sha256()
+    here = Path(__file__).resolve().parent
+    for name in RENDERING_SOURCES:
+        h.update(name.encode())
+        h.update(hashlib.sha256((here / name).read_bytes()).digest())
+    return h.digest()
+
+
 def cache_key(scene: Scene, settings: RenderSettings, replicates: int, variant: str) -> str:
     import mitsuba as mi
 
@@ -92,6 +108,7 @@ def cache_key(scene: Scene, settings: RenderSettings, replicates: int, variant: 
 
     h = hashlib.sha256()
     h.update(f"vpt-reference-cache:{CACHE_FORMAT}:exporter:{EXPORTER_VERSION}".encode())
+    h.update(sources_digest())
     h.update(f"mitsuba:{mi.__version__}:{variant}".encode())
     h.update(json.dumps(settings.to_json(), sort_keys=True).encode())
     h.update(f"replicates:{replicates}".encode())

@@ -77,6 +77,9 @@ SCENE_COMMANDS: dict[str, Argv] = {
         "bench", "--scene", str(scene), "--size", "8", "--frames", "1",
         "--blas-triangles", "2", "--json", str(out / "bench.json"),
     ],
+    "validate": lambda scene, out: [
+        "validate", str(scene), "--json", str(out / "v.json"), "--junit", str(out / "v.xml"),
+    ],
 }
 ENV_COMMANDS = ("render", "export", "reference")  # the commands with --env
 
@@ -467,6 +470,39 @@ OPTION_ROWS = [
         lambda s, out: [*SCENE_COMMANDS["bench"](s, out), "--json",
                         str(out / "blocker" / "b.json")],
         _file_in_place_of_folder, "--json", "under the file"),
+    # validate, calibrate, mutants
+    Row("validate:--alpha-0", _with("validate", "--alpha", "0"), h.valid_scene, "--alpha 0",
+        "must be in"),
+    Row("validate:--alpha-nan", _with("validate", "--alpha", "nan"), h.valid_scene,
+        "--alpha nan", "must be in"),
+    Row("validate:--budget-0", _with("validate", "--budget", "0"), h.valid_scene, "--budget 0",
+        "must be in"),
+    Row("validate:--seed--1", _with("validate", "--seed", "-1"), h.valid_scene, "--seed -1",
+        "must be in"),
+    Row("validate:--shader-dir-missing",
+        lambda s, out: [*SCENE_COMMANDS["validate"](s, out), "--shader-dir",
+                        str(out / "no-shaders")], h.valid_scene, "no-shaders",
+        "not a shader directory"),
+    Row("validate:--json-under-a-file",
+        lambda s, out: ["validate", str(s), "--json", str(out / "blocker" / "v.json")],
+        _file_in_place_of_folder, "--json",
+        "under the file"),
+    Row("validate:--maps-is-a-file",
+        lambda s, out: ["validate", str(s), "--maps", str(out / "blocker")],
+        _file_in_place_of_folder, "--maps",
+        "exists and is not a folder"),
+    Row("calibrate:--pairs-1", lambda s, out: ["calibrate", str(s), "--pairs", "1"],
+        h.valid_scene, "--pairs 1", "must be in"),
+    Row("calibrate:--scale-0", lambda s, out: ["calibrate", str(s), "--scale", "0"],
+        h.valid_scene, "--scale 0", "must be in"),
+    Row("calibrate:missing-scene", lambda _, out: ["calibrate", str(out / "none.json")],
+        _no_input, "none.json", "not found"),
+    Row("mutants:--only-unknown", lambda _, out: ["mutants", "--only", "no_such_bug"], _no_input,
+        "no_such_bug", "no catalogue entry"),
+    Row("mutants:--json-under-a-file",
+        lambda _, out: ["mutants", "--only", "shadow_miss_blocks", "--json",
+                        str(out / "blocker" / "m.json")], _file_in_place_of_folder, "--json",
+        "under the file"),
 ]
 
 ROWS = _scene_rows() + OPTION_ROWS
@@ -581,7 +617,8 @@ def test_hostile_input_is_one_clean_line(row: Row, ws: Workspace, capsys) -> Non
 
 def test_the_table_covers_every_command_and_is_large() -> None:
     commands = {r.argv(Path("in/scene.gltf"), Path("out"))[0] for r in ROWS}
-    assert commands == {"render", "reference", "export", "chi2", "bench"}
+    assert commands == {"render", "reference", "export", "chi2", "bench", "validate",
+                        "calibrate", "mutants"}
     assert len(SCENE_CASES) + len(ENV_CASES) + len(OPTION_ROWS) >= 40
     assert len({r.id for r in ROWS}) == len(ROWS)
 

@@ -90,3 +90,17 @@ def test_vpt_mutants_prints_a_table(tmp_path, capsys, monkeypatch):
     assert json.loads(js.read_text())["clean"]["image"] == {"rosetta_env_ramp": True,
                                                             "default": True}
 
+
+
+def test_the_shader_battery_runs_on_a_users_directory(tmp_path):
+    """`vpt validate --shader-dir` runs tests/vulkan_pt/shader_stats on the directory given:
+    the sampler checks pass on the built-in shaders and reject a mutant of random.glsl."""
+    from oracle.verdicts.shader_battery import run_battery
+    from vulkan_pt.harness.mutations import BY_NAME as SHADER_MUTATIONS
+
+    clean = run_battery(None, "test_sampler and not rejects", tmp_path / "clean.xml")
+    assert clean and all(t.passed for t in clean), [t.message for t in clean if not t.passed]
+    with mutated_shader_dir(SHADER_MUTATIONS["unit_float_rounds_to_one"]) as d:
+        mutant = run_battery(d, "test_sampler and not rejects", tmp_path / "mutant.xml")
+    assert [t.name for t in mutant] == [t.name for t in clean]
+    assert any(not t.passed for t in mutant)

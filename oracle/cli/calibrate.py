@@ -16,8 +16,10 @@ import time
 from pathlib import Path
 
 from oracle.cli.common import require, write_json
+from oracle.cli.output_paths import check_output_file
 from oracle.verdicts.calibrate import Calibration, calibrate_scene, clopper_pearson
 from oracle.verdicts.validate import SUITE_ALPHA, ValidateOptions, corpus
+from scenes import load_scene
 from scenes.errors import InputError
 
 KS_LEVEL = 1e-3
@@ -66,6 +68,14 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(None, f"--pairs {args.pairs}: must be in [2, 10000]")
     if not 0.01 <= args.scale <= 100:
         raise InputError(None, f"--scale {args.scale}: must be in [0.01, 100]")
+    if not 0.0 < args.alpha < 0.5:
+        raise InputError(None, f"--alpha {args.alpha}: must be in (0, 0.5)")
+    if not 0 <= args.seed < 2**16:
+        raise InputError(None, f"--seed {args.seed}: must be in [0, 65535]")
+    if args.json is not None:
+        check_output_file(args.json, "--json")
+    for path in args.scenes:
+        load_scene(path)
     require("mitsuba", "vpt calibrate")
     from vulkan_pt.renderer import open_context
 

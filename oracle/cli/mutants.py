@@ -17,9 +17,11 @@ from pathlib import Path
 from typing import Any
 
 from oracle.cli.common import require, write_json
+from oracle.cli.output_paths import check_output_file
 from oracle.verdicts.mutants import MutantResult, run_mutant, scenes_of, validate_clean
 from oracle.verdicts.shader_battery import run_battery
 from oracle.verdicts.validate import SUITE_ALPHA, ValidateOptions, corpus, scene_alpha
+from scenes.errors import InputError
 from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
 from vulkan_pt.harness.mutations import MUTATIONS
 
@@ -63,6 +65,12 @@ def _shader_level(names: set[str] | None) -> tuple[list[MutantResult], bool]:
 
 
 def run(args: argparse.Namespace) -> int:
+    known = {m.name for m in (*MUTATIONS, *IMAGE_MUTATIONS)}
+    unknown = sorted(set(args.only or ()) - known)
+    if unknown:
+        raise InputError(None, f"--only: no catalogue entry named {', '.join(unknown)}")
+    if args.json is not None:
+        check_output_file(args.json, "--json")
     require("mitsuba", "vpt mutants")
     from vulkan_pt.renderer import open_context
 

@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from oracle.cli.common import require, write_json
+from oracle.cli.output_paths import check_output_file, check_output_folder
+from oracle.verdicts.shader_battery import run_battery
 from oracle.verdicts.validate import (
     SUITE_ALPHA,
     SceneReport,
@@ -22,6 +25,7 @@ from oracle.verdicts.validate import (
     validate_scene,
     write_maps,
 )
+from scenes import load_scene
 from scenes.errors import InputError
 
 EXIT_BIAS = 1
@@ -54,6 +58,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--maps", type=Path, metavar="DIR",
                    help="write per-pixel z and q maps and both means as EXR")
     p.add_argument("--no-cache", action="store_true", help="render Mitsuba again")
+    p.add_argument("--no-shader-checks", action="store_true",
+                   help="with --shader-dir: skip the shader-level battery (chi-square grid, "
+                        "pointwise, normalisation, albedo vs the Mitsuba plugin, MIS, alias, "
+                        "sampler), which otherwise runs on the directory too")
     p.set_defaults(handler=run)
 
 
@@ -67,6 +75,15 @@ def _check(args: argparse.Namespace) -> None:
     for path in args.scenes:
         if not path.is_file():
             raise InputError(path, "scene file not found")
+    if args.shader_dir is not None and not (args.shader_dir / "include").is_dir():
+        raise InputError(args.shader_dir, "--shader-dir is not a shader directory (no include/)")
+    for option, path in (("--json", args.json), ("--junit", args.junit)):
+        if path is not None:
+            check_output_file(path, option)
+    if args.maps is not None:
+        check_output_folder(args.maps, "--maps")
+    for path in args.scenes:  # every scene loads before anything runs or prints
+        load_scene(path)
 
 
 def _line(r: SceneReport) -> str:
@@ -116,13 +133,25 @@ def run(args: argparse.Namespace) -> int:
         print(_line(report), flush=True)
         if args.maps is not None:
             write_maps(report, args.maps)
+    shader = []
+    if args.shader_dir is not None and not args.no_shader_checks:
+        print("shader-level battery on", args.shader_dir, flush=True)
+        with tempfile.TemporaryDirectory() as tmp:
+            shader = run_battery(args.shader_dir, "not rejects", Path(tmp) / "battery.xml")
+        for t in shader:
+            if not t.passed:
+                print(f"FAIL shader check {t.module}::{t.name}: {t.message}", flush=True)
     seconds = time.perf_counter() - start
     failed = [r for r in reports if not r.passed]
-    print(f"{len(reports) - len(failed)} of {len(reports)} scene(s) passed in {seconds:.1f} s")
+    shader_failed = [t for t in shader if not t.passed]
+    print(f"{len(reports) - len(failed)} of {len(reports)} scene(s) passed"
+          + (f", {len(shader) - len(shader_failed)} of {len(shader)} shader checks passed"
+             if shader else "") + f" in {seconds:.1f} s")
     if args.json is not None:
         write_json(args.json, {"alpha": args.alpha, "scene_alpha": alpha, "seed": args.seed,
-                               "seconds": seconds, "passed": not failed,
-                               "scenes": [r.to_json() for r in reports]})
+                               "seconds": seconds, "passed": not failed and not shader_failed,
+                               "scenes": [r.to_json() for r in reports],
+                               "shader_checks": [t.__dict__ for t in shader]})
     if args.junit is not None:
         write_junit(args.junit, reports, seconds)
-    return EXIT_BIAS if failed else 0
+    return EXIT_BIAS if failed or shader_failed else 0

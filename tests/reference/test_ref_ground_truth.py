@@ -138,3 +138,18 @@ def test_a_torn_cache_entry_is_rendered_again(tmp_path):
     assert not again.info["cache_hit"]
     third = render_reference(scene, SETTINGS, replicates=2, cache_dir=tmp_path / "c")
     assert third.info["cache_hit"]
+
+
+def test_a_change_to_the_exporter_or_plugin_sources_invalidates_the_cache(tmp_path, monkeypatch):
+    """The key hashes the Mitsuba side's own code: an edited plugin is never served stale."""
+    scene = lit_scene(tmp_path)
+    key = ground_truth.cache_key(scene, SETTINGS, 3, "llvm_ad_rgb")
+    fake = tmp_path / "reference"
+    fake.mkdir()
+    for name in ground_truth.RENDERING_SOURCES:
+        (fake / name).write_bytes((ground_truth.Path(ground_truth.__file__).parent / name)
+                                  .read_bytes())
+    monkeypatch.setattr(ground_truth, "__file__", str(fake / "ground_truth.py"))
+    assert ground_truth.cache_key(scene, SETTINGS, 3, "llvm_ad_rgb") == key  # same code
+    (fake / "gltf_bsdf.py").write_text((fake / "gltf_bsdf.py").read_text() + "\n# edited\n")
+    assert ground_truth.cache_key(scene, SETTINGS, 3, "llvm_ad_rgb") != key
