@@ -147,6 +147,32 @@ def env_glossy() -> SceneSpec:
         env_rotation_deg=30.0, env_scale=0.75)
 
 
+def env_rough() -> SceneSpec:
+    """For the technique decomposition: every surface rough enough, and the sun broad enough,
+    that light sampling alone and BRDF sampling alone each converge at a CI budget."""
+    w, h = 96, 64
+    b = GltfBuilder()
+    unit = pg.uv_sphere(1.0)
+    for i, (name, base, metallic, rough) in enumerate((
+            ("diffuse_white", (0.8, 0.8, 0.8, 1.0), 0.0, 1.0),
+            ("rough_copper", (0.95, 0.64, 0.54, 1.0), 1.0, 0.7),
+            ("satin_red", (0.7, 0.1, 0.1, 1.0), 0.0, 0.5))):
+        mat = b.add_material(MaterialSpec(name, base_color=base, metallic=metallic,
+                                          roughness=rough))
+        _object(b, name, unit, mat, translation=(1.1 * (i - 1), 0.0, 0.0),
+                scale=(0.5, 0.5, 0.5))
+    _camera(b, w, h, (0, 0.4, 3.6), (0, 0, 0), 34.0)
+    sky = pg.env_sky(64, 32, sun_uv=(0.55, 0.25), sun_radius_deg=20.0, sun_radiance=6.0)
+    return SceneSpec(
+        "env_rough", b, sky, w, h, spp=64, max_bounces=2, directional_lights=None,
+        tests=["validate", "env_nee", "technique"],
+        validate=_budget(48, 32, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        description="Three rough spheres (white diffuse, copper roughness 0.7, red dielectric "
+                    "roughness 0.5) under a sky with a broad, soft sun (20 degrees): the scene "
+                    "where NEE-only, BSDF-only and MIS renders of the env must all agree with "
+                    "Mitsuba (vpt validate --technique).")
+
+
 def alpha() -> SceneSpec:
     w, h = 128, 128
     b = GltfBuilder()
@@ -374,6 +400,6 @@ def default() -> SceneSpec:
 
 
 SCENES: list[Callable[[], SceneSpec]] = [
-    furnace, cornell, env_glossy, alpha, normal_map, emissive, emitter_sides,
+    furnace, cornell, env_glossy, env_rough, alpha, normal_map, emissive, emitter_sides,
     rosetta_env_onehot, rosetta_env_ramp, rosetta_card, default,
 ]

@@ -162,3 +162,54 @@ def test_bad_arguments_are_input_errors(capsys):
 def test_the_scene_level_is_the_suites_sidak_share():
     assert ALPHA == pytest.approx(1 - (1 - SUITE_ALPHA) ** (1 / len(corpus())))
     assert replace(ValidateOptions(), alpha=0.01).alpha == 0.01
+
+
+@pytest.mark.parametrize("technique", ["nee", "bsdf"])
+def test_each_env_technique_alone_agrees_with_mitsuba(technique, ctx, cache):
+    """Technique decomposition: light sampling alone and BRDF sampling alone are unbiased too,
+    so each must pass against Mitsuba's MIS image. On env_rough each converges at the budget;
+    on env_glossy (near-mirror lobes, a small sun) a single strategy is a rare-event estimator
+    there, unbiased but unconverged, which no test of K replicates can tell from a bias."""
+    report = validate_scene(SCENES / "env_rough.json", ALPHA,
+                            ValidateOptions(cache_dir=cache, technique=technique), ctx)
+    assert report.passed, report.failures
+
+
+def test_techniques_differ_in_noise_and_a_broken_one_fails(ctx, cache):
+    """The companion: the three estimators are not one in disguise — their replicate variance
+    differs, and a broken one (light sampling weighted as if MIS were on) fails."""
+    opts = {t: ValidateOptions(cache_dir=cache, technique=t) for t in ("mis", "nee", "bsdf")}
+    plan = plan_scene(SCENES / "env_rough.json", opts["mis"], ctx)
+    se = {}
+    for t, o in opts.items():
+        images = vulkan_replicates(plan.scene, plan.vulkan, plan.budget.replicates, o, ctx).images
+        se[t] = float(np.sqrt(images.astype(np.float64).mean(axis=(1, 2, 3)).var(ddof=1)))
+    assert len(set(se.values())) == 3, se
+    import vulkan_pt.harness.mutations as mutations
+
+    half_mis = mutations.Mutation("nee_only_keeps_mis_weight", "include/env_nee.glsl",
+                                  "if (!mis) w = 1.0;", "", "", ())
+    with mutations.mutated_shader_dir(half_mis) as d:
+        broken = validate_scene(SCENES / "env_rough.json", ALPHA,
+                                ValidateOptions(cache_dir=cache, technique="nee",
+                                                shader_dir=d), ctx)
+    assert not broken.passed
+
+
+@pytest.mark.parametrize("bounces", [1, 2, 3])
+def test_path_lengths_match_mitsubas_depth(bounces, ctx, cache):
+    report = validate_scene(SCENES / "cornell.json", ALPHA,
+                            ValidateOptions(cache_dir=cache, max_bounces=bounces), ctx)
+    assert report.passed, report.failures
+    assert report.settings["mitsuba"]["max_bounces"] == bounces
+
+
+def test_a_path_length_off_by_one_is_detected(ctx, tmp_path, monkeypatch):
+    """The companion of the depth mapping: Mitsuba one bounce short (max_depth = B) fails.
+    (Its own cache: the key does not see a patched property.)"""
+    from scenes.settings import RenderSettings
+
+    monkeypatch.setattr(RenderSettings, "max_depth", property(lambda s: s.max_bounces))
+    report = validate_scene(SCENES / "cornell.json", ALPHA,
+                            ValidateOptions(cache_dir=tmp_path, max_bounces=2), ctx)
+    assert not report.passed

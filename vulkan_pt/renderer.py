@@ -21,6 +21,7 @@ from vulkan_pt.sampler import blue_noise_offsets_u32, blue_noise_texture, sobol_
 from vulkan_pt.shader_compiler import ShaderSet, compile_shader_set
 
 SAMPLERS = ("sobol", "pcg")
+TECHNIQUES = ("mis", "nee", "bsdf")
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,10 @@ class PassOptions:
     shader_dir: Path | None = None
     validation: bool = False  # VK_LAYER_KHRONOS_validation with an error-counting messenger
     accumulate: bool = True  # False: per-frame mode (each frame stores only its own sample)
+    # How the environment is reached: "mis" (light + BRDF sampling, the power heuristic),
+    # "nee" (light sampling alone), "bsdf" (BRDF sampling alone). All three are unbiased:
+    # the technique decomposition compares each with Mitsuba and with the others.
+    technique: str = "mis"
 
 
 @dataclass
@@ -96,6 +101,8 @@ class Renderer:
     def __post_init__(self) -> None:
         if self.options.sampler not in SAMPLERS:
             raise ValueError(f"sampler must be one of {SAMPLERS}")
+        if self.options.technique not in TECHNIQUES:
+            raise ValueError(f"technique must be one of {TECHNIQUES}")
         if self.scene.camera is None:
             raise ValueError("the scene has no camera")
         core = _core()
@@ -166,8 +173,9 @@ class Renderer:
         ps.width, ps.height = settings.width, settings.height
         ps.max_bounces = settings.max_bounces
         ps.max_clamp = float(self.options.max_clamp)
-        ps.env_sampling = settings.env_sampling
-        self.directional_lights = settings.directional_on(self.scene)
+        ps.env_sampling = settings.env_sampling and self.options.technique != "bsdf"
+        ps.nee_only = self.options.technique == "nee"
+        self.directional_lights = settings.directional_on(self.scene)  # not the technique's
         ps.directional_lights = self.directional_lights
         ps.sampler = (
             core.SamplerKind.PCG if self.options.sampler == "pcg" else core.SamplerKind.SOBOL

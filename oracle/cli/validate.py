@@ -58,6 +58,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--maps", type=Path, metavar="DIR",
                    help="write per-pixel z and q maps and both means as EXR")
     p.add_argument("--no-cache", action="store_true", help="render Mitsuba again")
+    p.add_argument("--technique", choices=("mis", "nee", "bsdf"), default="mis",
+                   help="how the Vulkan pass reaches the environment: light and BRDF sampling "
+                        "with MIS (default), light sampling alone, BRDF sampling alone; each "
+                        "must agree with Mitsuba")
+    p.add_argument("--max-bounces", type=int,
+                   help="override the scenes' path length on both sides (Mitsuba max_depth "
+                        "= B + 1)")
     p.add_argument("--no-shader-checks", action="store_true",
                    help="with --shader-dir: skip the shader-level battery (chi-square grid, "
                         "pointwise, normalisation, albedo vs the Mitsuba plugin, MIS, alias, "
@@ -70,6 +77,8 @@ def _check(args: argparse.Namespace) -> None:
         raise InputError(None, f"--alpha {args.alpha}: must be in (0, 0.5)")
     if args.budget is not None and not 0.1 <= args.budget <= 36000:
         raise InputError(None, f"--budget {args.budget}: must be in [0.1, 36000] seconds")
+    if args.max_bounces is not None and not 0 <= args.max_bounces <= 64:
+        raise InputError(None, f"--max-bounces {args.max_bounces}: must be in [0, 64]")
     if not 0 <= args.seed < 2**32:
         raise InputError(None, f"--seed {args.seed}: must be in [0, 2^32)")
     for path in args.scenes:
@@ -120,7 +129,8 @@ def run(args: argparse.Namespace) -> int:
     alpha = scene_alpha(args.alpha, len(paths))
     opts = ValidateOptions(alpha=args.alpha, master_seed=args.seed, shader_dir=args.shader_dir,
                            device=args.device, budget_seconds=args.budget,
-                           use_cache=not args.no_cache)
+                           use_cache=not args.no_cache, technique=args.technique,
+                           max_bounces=args.max_bounces)
     context = open_context(args.device)
     start = time.perf_counter()
     reports = []

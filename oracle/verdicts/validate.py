@@ -47,6 +47,8 @@ class ValidateOptions:
     use_cache: bool = True
     cache_dir: Path | None = None
     max_clamp: float = 0.0  # the firefly clamp stays off for a verdict; on only to show its bias
+    technique: str = "mis"  # the Vulkan side's env strategy: "mis", "nee" or "bsdf"
+    max_bounces: int | None = None  # overrides the manifest's, on both sides (Mitsuba: B + 1)
 
 
 @dataclass
@@ -100,7 +102,8 @@ def vulkan_replicates(scene: Scene, settings: RenderSettings, k: int, opts: Vali
     from vulkan_pt.renderer import PassOptions
     from vulkan_pt.replicates import render_replicates
 
-    options = PassOptions(max_clamp=opts.max_clamp, shader_dir=opts.shader_dir, device=opts.device)
+    options = PassOptions(max_clamp=opts.max_clamp, shader_dir=opts.shader_dir, device=opts.device,
+                          technique=opts.technique)
     return render_replicates(scene, settings, k, options, context=context, keep_images=True)
 
 
@@ -139,7 +142,9 @@ def plan_scene(path: Path, opts: ValidateOptions, context: Any) -> ScenePlan:
     budget = _budget(manifest, path)
     settings = RenderSettings(
         width=budget.width, height=budget.height, spp=budget.spp,
-        max_bounces=manifest.max_bounces if manifest else 8, seed=opts.master_seed,
+        max_bounces=(opts.max_bounces if opts.max_bounces is not None
+                     else manifest.max_bounces if manifest else 8),
+        seed=opts.master_seed,
         directional_lights=manifest.directional_lights if manifest else None,
     )
     pilot_seed = (opts.master_seed + PILOT_SEED_OFFSET) % (1 << 32)

@@ -105,7 +105,8 @@ NB_MODULE(_core, m) {
       .def_rw("directional_lights", &vpt::PassSettings::directional_lights)
       .def_rw("sampler", &vpt::PassSettings::sampler)
       .def_rw("seed", &vpt::PassSettings::seed)
-      .def_rw("accumulate", &vpt::PassSettings::accumulate);
+      .def_rw("accumulate", &vpt::PassSettings::accumulate)
+      .def_rw("nee_only", &vpt::PassSettings::nee_only);
 
   nb::class_<vpt::GpuScene>(m, "GpuScene")
       .def(nb::new_([](std::shared_ptr<rhi::Context> ctx) {

@@ -44,7 +44,7 @@ bool PassSettings::operator==(const PassSettings& o) const {
   return width == o.width && height == o.height && max_bounces == o.max_bounces &&
          max_clamp == o.max_clamp && env_sampling == o.env_sampling &&
          directional_lights == o.directional_lights && sampler == o.sampler && seed == o.seed &&
-         accumulate == o.accumulate;
+         accumulate == o.accumulate && nee_only == o.nee_only;
 }
 
 bool FrameInputs::operator==(const FrameInputs& o) const {
@@ -238,7 +238,8 @@ void ReferenceViewPass::record_frame(VkCommandBuffer cmd, uint32_t sample_count,
   pc.seed_key = hash_u32(s.seed ^ 0xA511E9B3u);
   pc.max_bounces = s.max_bounces;
   pc.max_clamp = s.max_clamp;
-  pc.flags = s.accumulate ? 0u : device::PASS_FLAG_PER_FRAME;
+  pc.flags = (s.accumulate ? 0u : device::PASS_FLAG_PER_FRAME) |
+             (s.nee_only ? device::PASS_FLAG_NEE_ONLY : 0u);
   vkCmdPushConstants(cmd, layout_.handle(), kRtStages, 0, sizeof(pc), &pc);
   rhi::DescriptorWriter w3;
   w3.storage_image(0, accumulation_->view())

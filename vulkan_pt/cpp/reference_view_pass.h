@@ -31,6 +31,9 @@ struct PassSettings {
   // false: per-frame mode, each frame overwrites the image with its own sample (sample indices
   // still advance); the accumulation test compares the running average against it.
   bool accumulate = true;
+  // true: the environment by light sampling alone (PASS_FLAG_NEE_ONLY), for the technique
+  // decomposition; false: MIS when env sampling is on, BRDF sampling alone when it is off.
+  bool nee_only = false;
   bool operator==(const PassSettings& o) const;
   bool operator!=(const PassSettings& o) const { return !(*this == o); }
 };

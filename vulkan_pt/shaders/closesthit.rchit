@@ -55,7 +55,10 @@ void main() {
   vec3 origin = offset_ray(s.position, s.ng);
   vec3 direct = vec3(0.0);
   if (HAS_LIGHTS) direct = directional_nee(fr, bp, wo, origin, globals.counts.z);
-  if (ENV_NEE) direct += env_nee(env_info(), fr, bp, wo, origin, depth);
+  if (ENV_NEE) {
+    bool mis = (pc.flags & PASS_FLAG_NEE_ONLY) == 0u;
+    direct += env_nee(env_info(), fr, bp, wo, origin, depth, mis);
+  }
   path.radiance += direct;
 
   Continuation c = brdf_continuation(fr, bp, wo, depth);

@@ -16,7 +16,8 @@ void main() {
   if (!HAS_ENV) return;
   EnvInfo e = env_info();
   vec3 dir = gl_WorldRayDirectionEXT;
-  path.radiance = env_miss_radiance(e, dir, path.pdf, ENV_NEE);
+  bool mis = (pc.flags & PASS_FLAG_NEE_ONLY) == 0u;
+  path.radiance = env_miss_radiance(e, dir, path.pdf, ENV_NEE, mis);
   // OIDN's convention for directly visible background: the unweighted radiance.
   if (path.depth == 0u) path.albedo = env_eval(e, dir);
 }

@@ -113,7 +113,7 @@ void main() {
 
   // Env NEE as the closest-hit calls it, and fresh pdfs of the same light sample.
   g_shadow_rays = 0u;
-  vec3 direct = env_nee(e, fr, bp, wo, origin, DEPTH);
+  vec3 direct = env_nee(e, fr, bp, wo, origin, DEPTH, true);
   o.nee = vec4(direct, float(g_shadow_rays));
   EnvSample es = env_sample(e, g_r[DIM_ENV_INDEX], g_u[DIM_ENV_COIN], g_u[DIM_ENV_U],
                             g_u[DIM_ENV_V]);
@@ -128,7 +128,7 @@ void main() {
   bool valid_light = direction_valid(fr, es.dir);
 
   // The miss shader's radiance, as met by a BRDF-sampled ray along the light sample.
-  o.nee_miss = vec4(env_miss_radiance(e, es.dir, bsdf_pdf, true), wi.z);  // env NEE on
+  o.nee_miss = vec4(env_miss_radiance(e, es.dir, bsdf_pdf, true, true), wi.z);  // env NEE on
 
   // The BRDF continuation as the closest-hit calls it, then the miss radiance along it with
   // the pdf the closest-hit hands on in the payload.
@@ -144,7 +144,7 @@ void main() {
   o.cont_ref = vec4(frame_to_world(fr, wc), float(ref.valid));
   vec3 cont_dir = o.cont_dir.xyz;
   float cont_light_pdf = env_pdf(e, cont_dir);
-  vec3 cont_miss = c.valid ? env_miss_radiance(e, c.direction, c.pdf, true) : vec3(0.0);
+  vec3 cont_miss = c.valid ? env_miss_radiance(e, c.direction, c.pdf, true, true) : vec3(0.0);
   o.cont_miss = vec4(cont_miss, cont_light_pdf);
   o.cont_fresh2 = vec4(env_eval(e, cont_dir), wc.z);
   float w_cont = power_heuristic(cont_pdf, cont_light_pdf);

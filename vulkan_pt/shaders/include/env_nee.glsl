@@ -13,7 +13,9 @@
 
 // The MIS-weighted radiance the environment sends towards wo through one light sample, zero
 // when the sample is invalid or occluded (a shadow ray is traced only where it would count).
-vec3 env_nee(EnvInfo e, ShadingFrame fr, BrdfParams bp, vec3 wo, vec3 origin, uint depth) {
+// mis = false: light sampling is the only strategy for the env (weight 1, PASS_FLAG_NEE_ONLY).
+vec3 env_nee(EnvInfo e, ShadingFrame fr, BrdfParams bp, vec3 wo, vec3 origin, uint depth,
+             bool mis) {
   EnvSample es = env_sample(e, rand_dim_u32(vertex_dim(depth, DIM_ENV_INDEX)),
                             rand_dim(vertex_dim(depth, DIM_ENV_COIN)),
                             rand_dim(vertex_dim(depth, DIM_ENV_U)),
@@ -23,6 +25,7 @@ vec3 env_nee(EnvInfo e, ShadingFrame fr, BrdfParams bp, vec3 wo, vec3 origin, ui
   vec3 f = brdf_eval(bp, wo, wi);
   if (!(max3(f) > 0.0 && visible(origin, es.dir))) return vec3(0.0);
   float w = power_heuristic(es.pdf, brdf_pdf(bp, wo, wi));
+  if (!mis) w = 1.0;
   return f * wi.z * env_eval(e, es.dir) * (w / es.pdf);
 }
 

@@ -41,6 +41,10 @@ VPT_CONST uint ALPHA_MODE_BLEND = 2u;
 
 // PushConstants.flags
 VPT_CONST uint PASS_FLAG_PER_FRAME = 1u;  // store this frame's sample, do not average
+// The environment by light sampling alone: NEE with weight 1, BRDF-sampled rays that reach the
+// env bring nothing (camera rays still see it). Without the flag and with ENV_NEE off the env
+// is reached by BRDF sampling alone; with ENV_NEE on and no flag, MIS combines the two.
+VPT_CONST uint PASS_FLAG_NEE_ONLY = 2u;
 
 struct PushConstants {
   uint sample_count;  // samples already in the accumulation (0: overwrite)
