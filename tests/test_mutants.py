@@ -22,20 +22,21 @@ BY_NAME = {m.name: m for m in IMAGE_MUTATIONS}
 REPRESENTATIVE = ("pixel_jitter_centred", "barycentrics_rotated", "uv_of_first_vertex",
                   "anyhit_fixed_coin", "normal_scale_on_z", "camera_rays_mis_weighted",
                   "miss_without_mis", "shadow_miss_blocks", "directional_no_cosine",
-                  "env_rotation_inverted", "direction_valid_shading_only")
+                  "env_rotation_inverted", "direction_valid_shading_only",
+                  "env_radiance_channels_swapped", "scale_from_rotation",
+                  "same_dimensions_every_vertex", "basis_not_orthonormal",
+                  "mask_and_blend_swapped")
+# shadow_ray.glsl only declares `visible` (each stage defines it): there is no logic to break.
+NOTHING_TO_MUTATE = {"include/shadow_ray.glsl"}
 
 
 def test_catalogue_is_large_and_covers_every_shader_file():
     names = [m.name for m in (*MUTATIONS, *IMAGE_MUTATIONS)]
     assert len(names) == len(set(names)) and len(names) >= 40
     files = {m.file for m in (*MUTATIONS, *IMAGE_MUTATIONS)}
-    stages = {p.name for p in DEFAULT_SHADER_DIR.iterdir() if p.suffix.startswith(".r")}
-    assert stages <= files, stages - files
-    concepts = {"include/" + n for n in ("brdf.glsl", "env.glsl", "random.glsl", "mis.glsl",
-                                         "surface.glsl", "env_nee.glsl", "continuation.glsl",
-                                         "env_miss.glsl", "directional_nee.glsl",
-                                         "shading_frame.glsl")}
-    assert concepts <= files, concepts - files
+    shaders = {str(p.relative_to(DEFAULT_SHADER_DIR)) for p in DEFAULT_SHADER_DIR.rglob("*")
+               if p.is_file()}
+    assert shaders - NOTHING_TO_MUTATE <= files, shaders - NOTHING_TO_MUTATE - files
 
 
 def test_image_entries_name_corpus_scenes():
