@@ -14,7 +14,7 @@ import numpy as np
 
 from scenes import procedural as pg
 from scenes import textures as tx
-from scenes.gltf_builder import CLAMP_TO_EDGE, GltfBuilder, MaterialSpec
+from scenes.gltf_builder import CLAMP_TO_EDGE, MIRRORED_REPEAT, REPEAT, GltfBuilder, MaterialSpec
 from scenes.transforms import axis_angle, facing, look_at, trs_matrix
 
 
@@ -373,7 +373,69 @@ def default() -> SceneSpec:
                     "sky-and-sun env map.")
 
 
+def texture_wrap() -> SceneSpec:
+    w, h = 192, 64
+    b = GltfBuilder()
+    # uv in [-0.5, 1.5]: the outer ring is where the three wrap modes differ (tiled, mirrored,
+    # smeared edge texels); the asymmetric "F" texture makes a wrong mode visible.
+    rect = (-0.5, -0.5, 1.5, 1.5)
+    for k, (label, mode) in enumerate((("repeat", REPEAT), ("clamp", CLAMP_TO_EDGE),
+                                       ("mirrored", MIRRORED_REPEAT))):
+        tex = b.add_texture(f"f_{label}", tx.quadrant_f(32), mode, mode)
+        mat = b.add_material(MaterialSpec(f"card_{label}", base_color_texture=tex,
+                                          roughness=0.6))
+        _object(b, f"card_{label}", pg.quad(1.0, 1.0, rect), mat,
+                translation=(1.1 * (k - 1), 0.0, 0.0))
+    _camera(b, w, h, (0, 0, 2.2), (0, 0, 0), 30.0)
+    return SceneSpec(
+        "texture_wrap", b, pg.env_sky(64, 32, sun_uv=(0.45, 0.3), sun_radius_deg=8.0), w, h,
+        spp=64, max_bounces=1, directional_lights=None, tests=["validate", "env_nee"],
+        validate=_budget(48, 16, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        description="Three cards with the quadrant-F texture at uv [-0.5, 1.5] under a sky "
+                    "with a broad sun, direct lighting only (max_bounces 1): REPEAT tiles, "
+                    "CLAMP_TO_EDGE smears the edge texels, MIRRORED_REPEAT mirrors the tiles.")
+
+
+def instances() -> SceneSpec:
+    w, h = 64, 64
+    b = GltfBuilder()
+    floor = b.add_material(MaterialSpec("floor", base_color=(0.6, 0.6, 0.6, 1.0), roughness=0.8))
+    _object(b, "floor", pg.plane(6.0, 6.0), floor)
+    glossy = b.add_material(MaterialSpec("glossy", base_color=(0.8, 0.3, 0.2, 1.0),
+                                         roughness=0.25))
+    # Non-uniform scale: normals must go through the inverse transpose, or the highlight and
+    # the shading move.
+    _object(b, "ellipsoid", pg.uv_sphere(1.0), glossy, translation=(-0.6, 0.3, 0.0),
+            scale=(0.55, 0.3, 0.35), rotation=axis_angle((0, 0, 1), 20.0))
+    metal = b.add_material(MaterialSpec("metal", base_color=(0.9, 0.8, 0.5, 1.0), metallic=1.0,
+                                        roughness=0.35))
+    # Mirrored and non-uniformly scaled at once (det < 0): clockwise faces are front.
+    _object(b, "mirrored_box", pg.box((1.0, 1.0, 1.0)), metal, translation=(0.6, 0.35, 0.0),
+            scale=(-0.5, 0.7, 0.4), rotation=axis_angle((0, 1, 0), 30.0))
+    # Emitters in view: one by its factor alone (no strength extension), one by a texture
+    # (strength 1), so both reach the image directly and through the floor.
+    lamp = b.add_material(MaterialSpec("factor_emitter", base_color=(0.0, 0.0, 0.0, 1.0),
+                                       emissive=(1.0, 0.9, 0.7)))
+    _object(b, "factor_panel", pg.quad_from_frame((-0.7, 1.2, -1.0), (0.35, 0, 0), (0, 0.25, 0)),
+            lamp)
+    stripes = b.add_texture("stripes", tx.stripes(16, 4, (1.0, 0.5, 0.2), (0.2, 0.6, 1.0)))
+    sign = b.add_material(MaterialSpec("texture_emitter", base_color=(0.0, 0.0, 0.0, 1.0),
+                                       emissive=(1.0, 1.0, 1.0), emissive_texture=stripes))
+    _object(b, "texture_panel", pg.quad_from_frame((0.7, 1.2, -1.0), (0.35, 0, 0), (0, 0.25, 0)),
+            sign)
+    _camera(b, w, h, (0, 1.2, 3.0), (0, 0.45, 0), 45.0)
+    return SceneSpec(
+        "instances", b, pg.env_uniform(16, 8, (0.3, 0.3, 0.3)), w, h, spp=64, max_bounces=2,
+        directional_lights=None, tests=["validate", "emissive"],
+        validate=_budget(48, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        description="Instance transforms and plain emitters: a glossy ellipsoid (non-uniform "
+                    "scale, rotated) and a metal box mirrored in x and non-uniformly scaled "
+                    "(negative determinant) on a floor, with two emissive panels in view, one "
+                    "lit by its emissiveFactor alone, one by an emissiveTexture (no strength "
+                    "extension), under a dim uniform env.")
+
+
 SCENES: list[Callable[[], SceneSpec]] = [
     furnace, cornell, env_glossy, alpha, normal_map, emissive, emitter_sides,
-    rosetta_env_onehot, rosetta_env_ramp, rosetta_card, default,
+    rosetta_env_onehot, rosetta_env_ramp, rosetta_card, default, texture_wrap, instances,
 ]
