@@ -11,7 +11,7 @@ from functools import cache
 
 import numpy as np
 
-from scenes.model import AlphaMode, EnvMap, Material, Mesh, Scene
+from scenes.model import AlphaMode, EnvMap, Material, Mesh, Scene, Texture
 
 VERTEX_FLOATS = 12  # what pack_vertices writes: position 3, normal 3, uv 2, tangent 4
 LUMINANCE = np.array([0.212671, 0.715160, 0.072169])
@@ -154,3 +154,26 @@ def env_sampling_weights(env: EnvMap) -> np.ndarray:
     footprint = np.maximum(np.maximum(rows[:-2], rows[1:-1]), rows[2:])
     theta = np.pi * (np.arange(h) + 0.5) / h
     return np.ascontiguousarray((footprint * np.sin(theta)[:, None]).reshape(-1))
+
+
+def srgb_texels_to_linear(rgba8: np.ndarray) -> np.ndarray:
+    """(H, W, 4) uint8 sRGB-encoded colour (alpha linear) -> float32 linear, by the exact sRGB
+    EOTF (IEC 61966-2-1), evaluated in float64 once per byte value."""
+    c = np.arange(256, dtype=np.float64) / 255.0
+    table = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
+    px = np.asarray(rgba8, dtype=np.uint8)
+    out = np.empty(px.shape, dtype=np.float32)
+    out[..., :3] = table[px[..., :3]]
+    out[..., 3] = px[..., 3].astype(np.float32) / 255.0
+    return np.ascontiguousarray(out)
+
+
+def upload_texture(device_scene, tex: Texture) -> int:
+    """Colour textures (sRGB) go up decoded on the host, in float32: lavapipe's sRGB formats
+    decode up to 0.34 % off (byte 128: 0.2166 for 0.21586), which `vpt validate` measured on a
+    directly seen textured emitter. Linear textures go up as 8-bit UNORM (exact: x / 255)."""
+    if tex.srgb:
+        return device_scene.add_texture_f32(srgb_texels_to_linear(tex.pixels), tex.wrap_s,
+                                            tex.wrap_t)
+    return device_scene.add_texture(np.ascontiguousarray(tex.pixels, dtype=np.uint8), False,
+                                    tex.wrap_s, tex.wrap_t)

@@ -139,9 +139,7 @@ class Renderer:
             g.add_instance(inst.mesh, gpu_scene.instance_matrix_3x4(inst.to_world))
         g.set_materials(gpu_scene.pack_materials(scene.materials))
         for tex in scene.textures:
-            g.add_texture(
-                np.ascontiguousarray(tex.pixels, dtype=np.uint8), tex.srgb, tex.wrap_s, tex.wrap_t
-            )
+            gpu_scene.upload_texture(g, tex)
         if scene.env is not None:
             # The alias table is built from these weights in C++ and stays there; an all-zero
             # map leaves env NEE off.

@@ -102,6 +102,18 @@ uint32_t GpuScene::add_texture(const uint8_t* rgba8, const TextureDesc& d) {
                  d.srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM,
                  VK_IMAGE_USAGE_SAMPLED_BIT);
   img.upload(*ctx_, rgba8, size_t(d.width) * d.height * 4);
+  return push_texture(std::move(img), d);
+}
+
+uint32_t GpuScene::add_texture_f32(const float* rgba, const TextureDesc& d) {
+  require_not_built("add_texture_f32");
+  rhi::Image img(*ctx_, d.width, d.height, VK_FORMAT_R32G32B32A32_SFLOAT,
+                 VK_IMAGE_USAGE_SAMPLED_BIT);
+  img.upload(*ctx_, rgba, size_t(d.width) * d.height * 4 * sizeof(float));
+  return push_texture(std::move(img), d);
+}
+
+uint32_t GpuScene::push_texture(rhi::Image img, const TextureDesc& d) {
   auto key = std::make_pair(d.wrap_s, d.wrap_t);
   auto it = sampler_cache_.find(key);
   if (it == sampler_cache_.end()) {

@@ -33,6 +33,10 @@ class GpuScene {
   void add_instance(uint32_t mesh, const float* to_world_3x4);
   void set_materials(const void* data, size_t bytes);  // device::Material records
   uint32_t add_texture(const uint8_t* rgba8, const TextureDesc& desc);
+  // Linear float texels (height x width x 4): colour textures the host decoded from sRGB.
+  // lavapipe's own sRGB decode is up to 0.34 % off (byte 128: 0.2166 for 0.21586), which the
+  // image battery sees on a directly seen textured emitter; float32 filtering is exact enough.
+  uint32_t add_texture_f32(const float* rgba, const TextureDesc& desc);
   // rgb: height x width x 3 floats, row 0 = +Y. weights: one non-negative weight per sampling
   // cell (row-major, as gpu_scene.env_sampling_weights); the alias table is built from them
   // here and stays here. All-zero weights leave env NEE impossible.
@@ -78,6 +82,7 @@ class GpuScene {
   };
 
   void require_not_built(const char* what) const;
+  uint32_t push_texture(rhi::Image image, const TextureDesc& desc);  // sampler + bookkeeping
 
   std::shared_ptr<rhi::Context> ctx_;
   bool built_ = false;

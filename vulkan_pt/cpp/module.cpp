@@ -149,6 +149,16 @@ NB_MODULE(_core, m) {
           },
           "pixels"_a, "srgb"_a, "wrap_s"_a = 10497, "wrap_t"_a = 10497)
       .def(
+          "add_texture_f32",
+          [](vpt::GpuScene& sc, CArray<float> px, uint32_t ws, uint32_t wt) {
+            if (px.ndim() != 3 || px.shape(2) != 4) {
+              throw std::invalid_argument("texture must be (H, W, 4) float32");
+            }
+            vpt::TextureDesc d{uint32_t(px.shape(1)), uint32_t(px.shape(0)), false, ws, wt};
+            return sc.add_texture_f32(px.data(), d);
+          },
+          "pixels"_a, "wrap_s"_a = 10497, "wrap_t"_a = 10497)
+      .def(
           "set_environment",
           [](vpt::GpuScene& sc, CArray<float> rgb, CArray<double> weights) {
             if (rgb.ndim() != 3 || rgb.shape(2) != 3) {
