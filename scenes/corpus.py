@@ -166,7 +166,7 @@ def env_rough() -> SceneSpec:
     return SceneSpec(
         "env_rough", b, sky, w, h, spp=64, max_bounces=2, directional_lights=None,
         tests=["validate", "env_nee", "technique"],
-        validate=_budget(48, 32, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(48, 32, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
         description="Three rough spheres (white diffuse, copper roughness 0.7, red dielectric "
                     "roughness 0.5) under a sky with a broad, soft sun (20 degrees): the scene "
                     "where NEE-only, BSDF-only and MIS renders of the env must all agree with "
@@ -218,7 +218,7 @@ def normal_map() -> SceneSpec:
         "normal_map", b, pg.env_sky(128, 64, sun_uv=(0.12, 0.4), sun_radius_deg=4.0), w, h,
         spp=128, max_bounces=3, directional_lights=None,
         tests=["validate", "normal_map", "env_nee"],
-        validate=_budget(64, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(64, 48, spp=96, replicates=16, reference_spp=64, reference_replicates=16),
         description="A dome-bump normal-mapped floor seen at grazing angles and a normal-mapped "
                     "metal sphere (normal scale 0.6) under a sky with a low sun ahead-right: "
                     "tangent frames, normal-map decoding and the shading-normal consistency "
@@ -290,7 +290,7 @@ def emitter_sides() -> SceneSpec:
     return SceneSpec(
         "emitter_sides", b, None, w, h, spp=128, max_bounces=2, directional_lights=None,
         tests=["validate", "emissive"],
-        validate=_budget(48, 48, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
+        validate=_budget(48, 48, spp=64, replicates=16, reference_spp=512, reference_replicates=16),
         description="Emitter sidedness: three emissive panels in a row in front of a grey "
                     "wall, lit only by them (no env, no lights). Left: a double-sided panel "
                     "showing the camera its front (its back lights the wall); middle: a "
@@ -312,7 +312,7 @@ def _rosetta_env(name: str, env: np.ndarray, what: str) -> SceneSpec:
     return SceneSpec(
         name, b, env, w, h, spp=16, max_bounces=1, directional_lights=None,
         tests=["rosetta", "validate", "smoke"],
-        validate=_budget(64, 32, spp=16, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(64, 32, spp=16, replicates=16, reference_spp=512, reference_replicates=16),
         description=f"{what} The camera sits at the origin looking along -Z (yfov 90 deg, "
                     "aspect 2, so about +-63 deg horizontally); nothing is in view, so the "
                     "image is the env lookup itself: the left half sees u in (0.82, 1), the "
@@ -362,7 +362,7 @@ def rosetta_card() -> SceneSpec:
         "rosetta_card", b, pg.env_uniform(16, 8, (0.25, 0.25, 0.25)), w, h, spp=64,
         max_bounces=2, directional_lights=True,
         tests=["rosetta", "validate", "normal_map", "directional"],
-        validate=_budget(64, 48, spp=16, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(64, 48, spp=16, replicates=16, reference_spp=256, reference_replicates=16),
         description="Camera / uv / winding / tangent-sign card: a quad with an asymmetric "
                     "texture (red TL, green TR, blue BL, yellow BR quadrants under a black F) "
                     "facing the camera, its x-mirrored instance to the right (negative "
@@ -393,7 +393,8 @@ def default() -> SceneSpec:
     return SceneSpec(
         "default", b, pg.env_sky(256, 128, sun_uv=(0.62, 0.28)), w, h, spp=256, max_bounces=4,
         directional_lights=None, tests=["default", "smoke", "validate", "env_nee"],
-        validate=_budget(48, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(48, 48, spp=128, replicates=16, reference_spp=128,
+                         reference_replicates=16),
         description="The README's main scene: gold, red plastic, blue rough and mirror spheres "
                     "on a checker floor (base colour + metallicRoughness textures) under the "
                     "sky-and-sun env map.")
@@ -416,7 +417,7 @@ def texture_wrap() -> SceneSpec:
     return SceneSpec(
         "texture_wrap", b, pg.env_sky(64, 32, sun_uv=(0.45, 0.3), sun_radius_deg=8.0), w, h,
         spp=64, max_bounces=1, directional_lights=None, tests=["validate", "env_nee"],
-        validate=_budget(48, 16, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(48, 16, spp=64, replicates=16, reference_spp=64, reference_replicates=16),
         description="Three cards with the quadrant-F texture at uv [-0.5, 1.5] under a sky "
                     "with a broad sun, direct lighting only (max_bounces 1): REPEAT tiles, "
                     "CLAMP_TO_EDGE smears the edge texels, MIRRORED_REPEAT mirrors the tiles.")

@@ -190,14 +190,16 @@ def compare_images(a: np.ndarray, b: np.ndarray, alpha: float,
     q = benjamini_hochberg(np.where(np.isfinite(pixels.p), pixels.p, 1.0))
     pixel_level = sidak(level_alpha, pixels.p.size)  # for the detectable-bias figure only
 
-    tile_rel = np.min(tiles.rel_mdb(tile_level), axis=-1)
+    tile_rel = np.fmin.reduce(tiles.rel_mdb(tile_level), axis=-1)  # a black channel is NaN
     lit = tiles.mean_b.mean(axis=-1) > 0.01 * float(b_f.mean())
-    tile_mdb = tile_rel[lit] if lit.any() else np.array([np.inf])
+    tile_mdb = tile_rel[lit & np.isfinite(tile_rel)]
+    if not tile_mdb.size:
+        tile_mdb = np.array([np.inf])
     levels = [
         LevelResult("image", sidak_combine(image.p), channels, _worst(image, image.p.shape),
                     _min_finite(image.rel_mdb(image_level)), image_level),
         LevelResult("tile", sidak_combine(tiles.p.reshape(-1)), int(tiles.p.size),
-                    _worst(tiles, tiles.p.shape), float(np.median(tile_mdb)), tile_level),
+                    _worst(tiles, tiles.p.shape), _median_finite(tile_mdb), tile_level),
         LevelResult("pixel", float(q.min()) if q.size else 1.0, int(q.size),
                     _worst(pixels, pixels.p.shape),
                     _median_finite(np.min(pixels.rel_mdb(pixel_level), axis=-1)),
