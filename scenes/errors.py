@@ -12,3 +12,8 @@ class InputError(Exception):
         self.path = Path(path) if path is not None else None
         self.problem = problem
         super().__init__(f"{self.path}: {problem}" if self.path is not None else problem)
+
+
+class SceneNotice(UserWarning):
+    """What the loader assumed for a file that lacks something (a camera, a light); the CLI
+    prints it as one line on stderr."""

@@ -22,6 +22,7 @@ from PIL import Image, UnidentifiedImageError
 from scenes.errors import InputError
 from scenes.gltf_uri import decode_data_uri, is_data_uri, resolve_file_uri
 from scenes.model import (
+    IDENTITY_UV,
     AlphaMode,
     Camera,
     DirectionalLight,
@@ -34,7 +35,12 @@ from scenes.model import (
 )
 from scenes.tangents import uv_tangents
 
-SUPPORTED_EXTENSIONS = frozenset({"KHR_lights_punctual", "KHR_materials_emissive_strength"})
+SUPPORTED_EXTENSIONS = frozenset({
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_mesh_quantization",
+    "KHR_texture_transform",
+})
 MAX_TEXTURE_SIDE = 16384
 # 64 M texels (8192 x 8192, 256 MiB as RGBA8): a few kilobytes of PNG can claim 16384 x 16384,
 # which would decode to 1 GiB; refused from the header before decoding.
@@ -67,28 +73,42 @@ _COMPONENT_NAMES = {
     5125: "unsigned int",
     5126: "float",
 }
-# glTF 2.0 (without KHR_mesh_quantization): the component types each attribute may use;
-# integer texture coordinates must be normalized.
-_ATTRIBUTE_COMPONENTS = {
-    "POSITION": frozenset({5126}),
-    "NORMAL": frozenset({5126}),
-    "TANGENT": frozenset({5126}),
-    "TEXCOORD_0": frozenset({5126, 5121, 5123}),
+# The (componentType, normalized) pairs each attribute may use: glTF 2.0 core, and what
+# KHR_mesh_quantization adds. Integer texture coordinates and colours must be normalized in core.
+_F, _UN = (5126, False), ((5121, True), (5123, True))
+_ATTRIBUTE_COMPONENTS: dict[str, frozenset[tuple[int, bool]]] = {
+    "POSITION": frozenset({_F}),
+    "NORMAL": frozenset({_F}),
+    "TANGENT": frozenset({_F}),
+    "TEXCOORD_0": frozenset({_F, *_UN}),
+    "TEXCOORD_1": frozenset({_F, *_UN}),
+    "COLOR_0": frozenset({_F, *_UN}),
 }
+_QUANTIZED_EXTRA: dict[str, frozenset[tuple[int, bool]]] = {
+    "POSITION": frozenset((c, n) for c in (5120, 5121, 5122, 5123) for n in (False, True)),
+    "NORMAL": frozenset({(5120, True), (5122, True)}),
+    "TANGENT": frozenset({(5120, True), (5122, True)}),
+    "TEXCOORD_0": frozenset({(5120, False), (5120, True), (5121, False), (5122, False),
+                             (5122, True), (5123, False)}),
+}
+_QUANTIZED_EXTRA["TEXCOORD_1"] = _QUANTIZED_EXTRA["TEXCOORD_0"]
 _WRAP_MODES = {10497, 33071, 33648}
 _ALPHA_MODES = {"OPAQUE": AlphaMode.OPAQUE, "MASK": AlphaMode.MASK, "BLEND": AlphaMode.BLEND}
 
 
-def load_gltf(path: Path, strict: bool = False) -> Scene:
+def load_gltf(path: Path, strict: bool = False, camera: str | None = None) -> Scene:
     """Load the default scene (``scene`` or 0) of a .gltf / .glb file.
 
     ``strict`` turns warnings about ignored content (point and spot lights, unsupported optional
-    extensions, skins, morph targets) into ``InputError``.
+    extensions, skins, morph targets) into ``InputError``. ``camera``: None takes the first
+    camera node (depth first), ``"auto"`` none (``Scene.camera`` stays None: the caller frames
+    the scene), a number the first node carrying that glTF camera, anything else the camera
+    (or camera node) of that name.
     """
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "file not found")
-    loader = _Loader(path, strict)
+    loader = _Loader(path, strict, camera)
     try:
         return loader.load()
     except InputError:
@@ -103,6 +123,7 @@ def load_gltf(path: Path, strict: bool = False) -> Scene:
 class _Loader:
     path: Path
     strict: bool
+    camera_choice: str | None = None
     doc: dict[str, Any] = field(default_factory=dict)
     glb_bin: bytes | None = None
     scene: Scene = field(default_factory=Scene)
@@ -110,7 +131,7 @@ class _Loader:
     _meshes: dict[int, list[int]] = field(default_factory=dict)  # glTF mesh -> Scene.meshes
     _materials: dict[int | None, int] = field(default_factory=dict)  # glTF -> Scene.materials
     _textures: dict[tuple[int, bool], int] = field(default_factory=dict)  # (index, srgb) -> ours
-    _camera_node: int | None = None
+    _camera_nodes: list[tuple[int, np.ndarray]] = field(default_factory=list)  # depth first
 
     # ---- document ---------------------------------------------------------------------------
 
@@ -122,6 +143,7 @@ class _Loader:
         self._check_extensions()
         for root, to_world in self._traverse():
             self._visit_node(root, to_world)
+        self._choose_camera()
         if self.scene.triangle_count > MAX_TRIANGLES:
             raise self._error(
                 f"{self.scene.triangle_count} instanced triangles exceed the limit of "
@@ -283,14 +305,48 @@ class _Loader:
             if "skin" in node:
                 self._warn(f"node {index}: skinning ignored, the mesh is drawn in its bind pose")
             self._add_instances(node["mesh"], index, to_world)
-        if "camera" in node and self._camera_node is None:
-            self._camera_node = index
-            self.scene.camera = self._camera(node["camera"], index, to_world)
+        if "camera" in node:
+            self._camera_nodes.append((index, to_world))
         light_ext = node.get("extensions", {}).get("KHR_lights_punctual")
         if light_ext is not None:
             self._light(light_ext.get("light"), index, to_world)
 
     # ---- cameras and lights -----------------------------------------------------------------
+
+    def _choose_camera(self) -> None:
+        """Only the chosen camera is read: a broken camera the render does not use is no error."""
+        choice = self.camera_choice
+        if choice == "auto" or (not self._camera_nodes and choice is None):
+            return
+        nodes = self.doc["nodes"]
+        if choice is None:
+            chosen = self._camera_nodes[0]
+        elif choice.isdigit():
+            cam = int(choice)
+            count = len(self.doc.get("cameras", []))
+            if cam >= count:
+                raise self._error(f"--camera {cam}: out of range ({count} cameras)")
+            matches = [c for c in self._camera_nodes if nodes[c[0]]["camera"] == cam]
+            if not matches:
+                raise self._error(f"--camera {cam}: no node of the scene carries camera {cam}")
+            chosen = matches[0]
+        else:
+            cameras = self.doc.get("cameras", [])
+
+            def name_of(c: tuple[int, np.ndarray]) -> list[Any]:
+                cam = nodes[c[0]]["camera"]
+                own = cameras[cam].get("name") if isinstance(cam, int) and 0 <= cam < len(
+                    cameras) and isinstance(cameras[cam], dict) else None
+                return [own, nodes[c[0]].get("name")]
+
+            matches = [c for c in self._camera_nodes if choice in name_of(c)]
+            if not matches:
+                known = sorted({str(n) for c in self._camera_nodes for n in name_of(c) if n})
+                raise self._error(f"--camera {choice!r}: no camera or camera node of that name "
+                                  f"(named: {', '.join(known) or 'none'})")
+            chosen = matches[0]
+        index, to_world = chosen
+        self.scene.camera = self._camera(nodes[index]["camera"], index, to_world)
 
     def _camera(self, cam_index: Any, node_index: int, to_world: np.ndarray) -> Camera:
         cam = self._item("cameras", cam_index, f"node {node_index}")
@@ -401,7 +457,7 @@ class _Loader:
             )
         indices = flat.astype(np.uint32).reshape(-1, 3)
 
-        def optional(attr: str, comps: int) -> np.ndarray | None:
+        def optional(attr: str, comps: int | tuple[int, ...]) -> np.ndarray | None:
             if attr not in attrs:
                 return None
             values = self._accessor(attrs[attr], f"{label} {attr}", comps, attr)
@@ -415,8 +471,17 @@ class _Loader:
         if normals is None:
             normals = smooth_normals(positions, indices)
         texcoords = optional("TEXCOORD_0", 2)
+        texcoords1 = optional("TEXCOORD_1", 2)
         tangents = optional("TANGENT", 4)
+        colors = optional("COLOR_0", (3, 4))
+        if colors is not None and colors.shape[1] == 3:  # RGB: opaque
+            colors = np.concatenate([colors, np.ones((n, 1), np.float32)], axis=1)
+        self._ignored_attributes(attrs, label)
         material = self._material(prim.get("material"), label)
+        for slot, ref in _texture_slots(self.scene.materials[material]):
+            if ref.texcoord == 1 and texcoords1 is None:
+                raise self._error(f"{label}: the {slot} texture reads TEXCOORD_1, which the "
+                                  "primitive does not have")
         if tangents is None and self.scene.materials[material].normal_texture is not None:
             tangents = uv_tangents(positions, normals, indices, texcoords)
         if prim.get("targets"):
@@ -429,13 +494,27 @@ class _Loader:
             normals=normals,
             texcoords=texcoords,
             tangents=tangents,
+            texcoords1=texcoords1,
+            colors=colors,
         )
+
+    def _ignored_attributes(self, attrs: dict[str, Any], label: str) -> None:
+        """Attributes neither renderer reads, named with what the image lacks."""
+        extra = sorted(a for a in attrs if a.startswith(("TEXCOORD_", "COLOR_"))
+                       and a not in ("TEXCOORD_0", "TEXCOORD_1", "COLOR_0"))
+        if extra:
+            self._warn(f"{label}: attribute(s) {', '.join(extra)} ignored (no material reads "
+                       "them in glTF 2.0 core)")
+        skin = sorted(a for a in attrs if a.startswith(("JOINTS_", "WEIGHTS_")))
+        if skin:
+            self._warn(f"{label}: {', '.join(skin)} ignored: skinning is not applied, the mesh "
+                       "is drawn in its bind pose")
 
     def _accessor(
         self,
         index: Any,
         what: str,
-        ncomp: int,
+        ncomp: int | tuple[int, ...],
         attribute: str | None = None,
         index_buffer: bool = False,
     ) -> np.ndarray:
@@ -446,14 +525,15 @@ class _Loader:
         """
         acc = self._item("accessors", index, what)
         where = f"{what} (accessor {index})"
-        if "sparse" in acc:
-            raise self._error(f"{where}: sparse accessors unsupported")
         ctype = acc.get("componentType")
         if ctype not in _COMPONENT_DTYPES:
             raise self._error(f"{where}: unknown componentType {ctype}")
         comps = _TYPE_COMPONENTS.get(acc.get("type"))
-        if comps != ncomp:
-            raise self._error(f"{where}: type {acc.get('type')!r}, expected {ncomp} component(s)")
+        wanted = (ncomp,) if isinstance(ncomp, int) else ncomp
+        if comps not in wanted:
+            expected = " or ".join(str(n) for n in wanted)
+            raise self._error(
+                f"{where}: type {acc.get('type')!r}, expected {expected} component(s)")
         count = acc.get("count")
         if not isinstance(count, int) or count < 0:
             raise self._error(f"{where}: bad count {count!r}")
@@ -473,44 +553,10 @@ class _Loader:
                 )
             raw = np.zeros((count, comps), dtype=dtype)  # spec: no bufferView means zeros
         else:
-            view_index = acc["bufferView"]
-            view = self._item("bufferViews", view_index, where)
-            data = self._buffer(view.get("buffer"), f"bufferView {view_index}")
-            view_offset = int(view.get("byteOffset", 0))
-            view_length = int(view.get("byteLength", -1))
-            if view_offset < 0 or view_length < 0 or view_offset + view_length > len(data):
-                raise self._error(
-                    f"bufferView {view_index}: bytes [{view_offset}, {view_offset + view_length})"
-                    f" out of range of buffer {view.get('buffer')} ({len(data)} bytes)"
-                )
-            if "byteStride" in view:
-                declared = view["byteStride"]
-                valid = isinstance(declared, int) and 4 <= declared <= 252 and declared % 4 == 0
-                if not valid:
-                    raise self._error(
-                        f"bufferView {view_index}: byteStride {declared!r} must be a multiple "
-                        "of 4 in [4, 252]"
-                    )
-            stride = int(view.get("byteStride", 0)) or elem
-            if stride < elem:
-                raise self._error(
-                    f"bufferView {view_index}: byteStride {stride} < element size {elem} of "
-                    f"{where}: consecutive elements would overlap"
-                )
-            offset = int(acc.get("byteOffset", 0))
-            needed = offset + stride * (count - 1) + elem if count else 0
-            if offset < 0 or needed > view_length:
-                raise self._error(
-                    f"{where}: {count} elements need {needed} bytes, bufferView {view_index} "
-                    f"has {view_length}"
-                )
-            raw = np.ndarray(
-                shape=(count, comps),
-                dtype=dtype,
-                buffer=data,
-                offset=view_offset + offset,
-                strides=(stride, dtype.itemsize),
-            ).copy()
+            raw = self._view_array(acc["bufferView"], acc.get("byteOffset", 0), count, comps,
+                                   dtype, where)
+        if "sparse" in acc:
+            self._apply_sparse(raw, acc["sparse"], dtype, where)
         if index_buffer:
             return raw.astype(np.uint32)
         if acc.get("normalized", False) and ctype in _NORMALIZE_DIVISOR:
@@ -518,20 +564,96 @@ class _Loader:
             return np.maximum(values, -1.0).astype(np.float32)
         return raw.astype(np.float32)
 
+    def _view_array(self, view_index: Any, byte_offset: Any, count: int, comps: int,
+                    dtype: np.dtype, where: str, strided: bool = True) -> np.ndarray:
+        """``count`` elements of ``comps`` components from a buffer view, bounds checked first.
+        Sparse indices and values are tightly packed (``strided`` False ignores byteStride)."""
+        elem = dtype.itemsize * comps
+        view = self._item("bufferViews", view_index, where)
+        data = self._buffer(view.get("buffer"), f"bufferView {view_index}")
+        view_offset = int(view.get("byteOffset", 0))
+        view_length = int(view.get("byteLength", -1))
+        if view_offset < 0 or view_length < 0 or view_offset + view_length > len(data):
+            raise self._error(
+                f"bufferView {view_index}: bytes [{view_offset}, {view_offset + view_length})"
+                f" out of range of buffer {view.get('buffer')} ({len(data)} bytes)"
+            )
+        if "byteStride" in view:
+            declared = view["byteStride"]
+            valid = isinstance(declared, int) and 4 <= declared <= 252 and declared % 4 == 0
+            if not valid:
+                raise self._error(
+                    f"bufferView {view_index}: byteStride {declared!r} must be a multiple "
+                    "of 4 in [4, 252]"
+                )
+        stride = (int(view.get("byteStride", 0)) if strided else 0) or elem
+        if stride < elem:
+            raise self._error(
+                f"bufferView {view_index}: byteStride {stride} < element size {elem} of "
+                f"{where}: consecutive elements would overlap"
+            )
+        offset = int(byte_offset)
+        needed = offset + stride * (count - 1) + elem if count else 0
+        if offset < 0 or needed > view_length:
+            raise self._error(
+                f"{where}: {count} elements need {needed} bytes, bufferView {view_index} "
+                f"has {view_length}"
+            )
+        if offset % dtype.itemsize or (view_offset + offset) % dtype.itemsize:
+            raise self._error(f"{where}: byteOffset {offset} is not a multiple of the "
+                              f"component size {dtype.itemsize}")
+        return np.ndarray(
+            shape=(count, comps),
+            dtype=dtype,
+            buffer=data,
+            offset=view_offset + offset,
+            strides=(stride, dtype.itemsize),
+        ).copy()
+
+    def _apply_sparse(self, raw: np.ndarray, sparse: Any, dtype: np.dtype, where: str) -> None:
+        """Substitute the sparse values into ``raw`` (the base: a view's data or zeros)."""
+        where = f"{where} sparse"
+        if not isinstance(sparse, dict):
+            raise self._error(f"{where}: must be an object")
+        n = sparse.get("count")
+        if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= len(raw):
+            raise self._error(f"{where}: count {n!r} must be in [1, {len(raw)}]")
+        idx, vals = sparse.get("indices"), sparse.get("values")
+        if not isinstance(idx, dict) or not isinstance(vals, dict):
+            raise self._error(f"{where}: needs indices and values objects")
+        ictype = idx.get("componentType")
+        if ictype not in (5121, 5123, 5125):
+            raise self._error(f"{where}: indices componentType {ictype!r} must be unsigned byte, "
+                              "short or int")
+        indices = self._view_array(idx.get("bufferView"), idx.get("byteOffset", 0), n, 1,
+                                   _COMPONENT_DTYPES[ictype], f"{where} indices",
+                                   strided=False)[:, 0].astype(np.int64)
+        if np.any(np.diff(indices) <= 0):
+            raise self._error(f"{where}: indices are not strictly increasing")
+        if indices[-1] >= len(raw):
+            raise self._error(f"{where}: index {int(indices[-1])} out of range "
+                              f"({len(raw)} elements)")
+        raw[indices] = self._view_array(vals.get("bufferView"), vals.get("byteOffset", 0), n,
+                                        raw.shape[1], dtype, f"{where} values", strided=False)
+
     def _check_attribute_components(
         self, acc: dict[str, Any], ctype: int, attribute: str | None, where: str
     ) -> None:
         allowed = _ATTRIBUTE_COMPONENTS.get(attribute or "")
         if allowed is None:
             return
-        if ctype not in allowed:
-            names = ", ".join(_COMPONENT_NAMES[c] for c in sorted(allowed))
+        if "KHR_mesh_quantization" in self.doc.get("extensionsUsed", []):
+            allowed = allowed | _QUANTIZED_EXTRA.get(attribute or "", frozenset())
+        normalized = bool(acc.get("normalized", False)) and ctype != 5126
+        if ctype not in {c for c, _ in allowed}:
+            names = ", ".join(_COMPONENT_NAMES[c] for c in sorted({c for c, _ in allowed}))
             raise self._error(
                 f"{where}: componentType {ctype} ({_COMPONENT_NAMES[ctype]}) not allowed for "
                 f"{attribute} (allowed: {names})"
             )
-        if ctype != 5126 and not acc.get("normalized", False):
-            raise self._error(f"{where}: integer {attribute} must be normalized")
+        if (ctype, normalized) not in allowed:
+            state = "normalized" if not normalized else "not normalized"
+            raise self._error(f"{where}: integer {attribute} must be {state}")
 
     def _buffer(self, index: Any, referrer: str) -> bytes:
         if index in self._buffers:
@@ -626,16 +748,37 @@ class _Loader:
     def _texture_ref(self, info: Any, srgb: bool, label: str) -> TextureRef | None:
         if info is None:
             return None
+        if not isinstance(info, dict):
+            raise self._error(f"{label}: a textureInfo must be an object")
         texcoord = info.get("texCoord", 0)
-        if texcoord != 0:
-            raise self._error(f"{label}: texCoord {texcoord} unsupported (TEXCOORD_0 only)")
+        transform = IDENTITY_UV
+        ext = info.get("extensions", {}).get("KHR_texture_transform")
+        if ext is not None:
+            transform = self._uv_transform(ext, label)
+            texcoord = ext.get("texCoord", texcoord)
+        if texcoord not in (0, 1) or isinstance(texcoord, bool):
+            raise self._error(f"{label}: texCoord {texcoord} unsupported (TEXCOORD_0 and "
+                              "TEXCOORD_1 only)")
         index = info.get("index")
         key = (index, srgb)
         if key not in self._textures:
             texture = self._load_texture(index, srgb, label)
             self._textures[key] = len(self.scene.textures)
             self.scene.textures.append(texture)
-        return TextureRef(index=self._textures[key], texcoord=0)
+        return TextureRef(index=self._textures[key], texcoord=texcoord, transform=transform)
+
+    def _uv_transform(self, ext: Any, label: str) -> tuple[float, ...]:
+        """KHR_texture_transform: T(offset) R(rotation) S(scale) as a 2x3 row-major matrix."""
+        if not isinstance(ext, dict):
+            raise self._error(f"{label}: KHR_texture_transform must be an object")
+        what = f"{label} KHR_texture_transform"
+        ox, oy = self._vector(ext.get("offset", [0, 0]), 2, f"{what} offset")
+        sx, sy = self._vector(ext.get("scale", [1, 1]), 2, f"{what} scale")
+        (r,) = self._vector([ext.get("rotation", 0.0)], 1, f"{what} rotation")
+        c, s = math.cos(r), math.sin(r)
+        # The extension's GLSL literally: rotation = mat3(c, s, 0, -s, c, 0, 0, 0, 1) is
+        # column-major, i.e. rows (c, -s) and (s, c); then T R S applied to (u, v, 1).
+        return (c * sx, -s * sy, float(ox), s * sx, c * sy, float(oy))
 
     def _load_texture(self, index: Any, srgb: bool, label: str) -> Texture:
         tex = self._item("textures", index, label)
@@ -676,6 +819,13 @@ class _Loader:
             wrap_s=wrap_s,
             wrap_t=wrap_t,
         )
+
+
+def _texture_slots(m: Material) -> list[tuple[str, TextureRef]]:
+    slots = (("baseColor", m.base_color_texture), ("metallicRoughness",
+             m.metallic_roughness_texture), ("normal", m.normal_texture),
+             ("emissive", m.emissive_texture))
+    return [(name, ref) for name, ref in slots if ref is not None]
 
 
 def _decode_image(data: bytes, source: Path, what: str) -> np.ndarray:

@@ -27,6 +27,7 @@ _SCHEMA: dict[str, tuple[tuple[type, ...], Any]] = {
     "tests": ((list,), []),
     "description": ((str,), ""),
     "validate": ((dict, type(None)), None),
+    "camera": ((dict, str, int, type(None)), None),
 }
 # `vpt validate`'s budget for a scene: image size, and per side the spp of one replicate and the
 # number of independent replicates (K >= 2: the variance comes from them).
@@ -52,6 +53,20 @@ class Manifest:
     tests: list[str] = field(default_factory=list)
     description: str = ""
     validate: ValidateBudget | None = None
+    # None: the glTF's first camera (else auto); "auto", a glTF camera index or name as
+    # `--camera` takes them; or an explicit look-at camera.
+    camera: str | LookAt | None = None
+
+
+@dataclass(frozen=True)
+class LookAt:
+    """A manifest's own camera: ``eye`` looks at ``target``; ``yfov`` in radians, as glTF's."""
+
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    yfov: float = math.radians(45.0)
+    znear: float = 0.01
 
 
 @dataclass(frozen=True)
@@ -131,7 +146,42 @@ def load_manifest(path: Path) -> Manifest:
         tests=list(values["tests"]),
         description=values["description"],
         validate=budget,
+        camera=_camera(path, values["camera"]),
     )
+
+
+def _camera(path: Path, raw: Any) -> str | LookAt | None:
+    if raw is None or isinstance(raw, str):
+        return raw
+    if isinstance(raw, int):
+        if isinstance(raw, bool) or raw < 0:
+            raise InputError(path, f"'camera' {raw!r} must be a camera index >= 0")
+        return str(raw)
+    allowed = ("eye", "target", "up", "yfov", "znear")
+    unknown = sorted(set(raw) - set(allowed))
+    missing = [k for k in ("eye", "target") if k not in raw]
+    if unknown or missing:
+        raise InputError(path, f"'camera' takes the keys {', '.join(allowed)} (eye and target "
+                               f"required; unknown: {unknown or 'none'}, missing: "
+                               f"{missing or 'none'})")
+    values: dict[str, Any] = {}
+    for key in ("eye", "target", "up"):
+        if key in raw:
+            v = raw[key]
+            ok = isinstance(v, list) and len(v) == 3 and all(
+                isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+                for x in v)
+            if not ok:
+                raise InputError(path, f"'camera.{key}' {v!r} must be 3 finite numbers")
+            values[key] = tuple(float(x) for x in v)
+    for key, low, high in (("yfov", 0.0, math.pi), ("znear", 0.0, math.inf)):
+        if key in raw:
+            v = raw[key]
+            if (not isinstance(v, int | float) or isinstance(v, bool) or not math.isfinite(v)
+                    or not low < v < high):
+                raise InputError(path, f"'camera.{key}' {v!r} must be a number in ({low}, {high})")
+            values[key] = float(v)
+    return LookAt(**values)
 
 
 def _budget(path: Path, raw: dict[str, Any]) -> ValidateBudget:

@@ -37,10 +37,16 @@ class Texture:
     wrap_t: int = 10497
 
 
+IDENTITY_UV = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+
+
 @dataclass
 class TextureRef:
     index: int  # into Scene.textures
-    texcoord: int = 0  # only TEXCOORD_0 is supported; loaders reject others
+    texcoord: int = 0  # TEXCOORD_0 or TEXCOORD_1 (glTF texCoord, or KHR_texture_transform's)
+    # KHR_texture_transform as a 2x3 affine map, row-major: u' = t0 u + t1 v + t2,
+    # v' = t3 u + t4 v + t5 (offset x rotation x scale, in the extension's order)
+    transform: tuple[float, float, float, float, float, float] = IDENTITY_UV
 
 
 @dataclass
@@ -75,6 +81,8 @@ class Mesh:
     normals: np.ndarray | None = None  # (N, 3) float32
     texcoords: np.ndarray | None = None  # (N, 2) float32
     tangents: np.ndarray | None = None  # (N, 4) float32, w = bitangent sign
+    texcoords1: np.ndarray | None = None  # (N, 2) float32, TEXCOORD_1
+    colors: np.ndarray | None = None  # (N, 4) float32 linear COLOR_0 (RGB files: alpha 1)
 
 
 @dataclass

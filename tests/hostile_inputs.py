@@ -41,7 +41,8 @@ def valid_scene(
     normals: np.ndarray = NORMALS,
     texture: bool = False,
 ) -> Path:
-    """One triangle, its normals and uvs, a camera at z = 2; a 2x2 base colour PNG if asked."""
+    """One triangle, its normals and uvs, a camera at z = 2 and a sun (so that no notice about a
+    missing light precedes the one-line error); a 2x2 base colour PNG if asked."""
     b = GltfBuilder()
     spec = MaterialSpec("grey", base_color=(0.5, 0.5, 0.5, 1.0))
     if texture:
@@ -49,6 +50,7 @@ def valid_scene(
     mesh = b.add_mesh("tri", positions, [0, 1, 2], b.add_material(spec), normals=normals, uvs=UVS)
     b.add_node("tri", mesh=mesh)
     b.add_node("camera", camera=b.add_camera(0.8, 1.0), translation=(0.0, 0.0, 2.0))
+    b.add_node("sun", light=b.add_directional_light("sun"))
     b.write(folder, SCENE)
     return folder / f"{SCENE}.gltf"
 

@@ -85,9 +85,8 @@ def _big_int_count(doc: h.Doc) -> None:
     h.accessor(doc, "POSITION")["count"] = 2**31
 
 
-def _no_camera(doc: h.Doc) -> None:
-    doc["nodes"] = doc["nodes"][:1]
-    doc["scenes"][0]["nodes"] = [0]
+def _camera_out_of_range(doc: h.Doc) -> None:
+    doc["nodes"][1]["camera"] = 7  # a file without any camera is framed automatically instead
 
 
 def _cycle(doc: h.Doc) -> None:
@@ -153,7 +152,8 @@ SCENE_CASES = [
               "scene.gltf", "KHR_draco_mesh_compression"),
     # -- structure
     SceneCase("node-cycle", h.edited(_cycle), "scene.gltf", "cycle"),
-    SceneCase("no-camera", h.edited(_no_camera), "scene.gltf", "no perspective camera"),
+    SceneCase("camera-out-of-range", h.edited(_camera_out_of_range), "scene.gltf",
+              "cameras[7], out of range"),
     SceneCase("points-primitive", h.edited(h.setting(h.primitive, mode=0)), "scene.gltf",
               "mode 0 unsupported"),
     # -- accessors, buffer views, indices

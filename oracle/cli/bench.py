@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oracle.cli.common import DEFAULT_SCENE, write_json
+from oracle.cli.common import DEFAULT_SCENE, add_camera_option, write_json
 from oracle.cli.limits import MAX_BENCH_TRIANGLES, MAX_SPP, check_image_size, check_int
 from oracle.cli.output_paths import check_output_file
 from scenes import load_scene
@@ -25,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Benchmark the Vulkan pass: paths/s, rays/s, ms/frame, BLAS.",
     )
     p.add_argument("--scene", type=Path, default=DEFAULT_SCENE)
+    add_camera_option(p)
     p.add_argument("--size", type=int, default=256, help="image side (default 256)")
     p.add_argument("--frames", type=int, default=16)
     p.add_argument("--blas-triangles", type=int, default=2_000_000)
@@ -65,7 +66,7 @@ def check_options(args: argparse.Namespace) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_options(args)
-    scene, manifest = load_scene(args.scene)
+    scene, manifest = load_scene(args.scene, camera=args.camera)
     settings = RenderSettings(
         width=args.size,
         height=args.size,

@@ -39,7 +39,10 @@ def require(module: str, purpose: str) -> ModuleType:
 def add_scene_options(p: argparse.ArgumentParser) -> None:
     """Options every command that renders a scene shares (both renderers take them)."""
     p.add_argument("scene", type=Path, help="glTF 2.0 file (.gltf/.glb) or a scenes/ manifest")
-    p.add_argument("--env", type=Path, help="lat-long environment map (.exr or .hdr)")
+    p.add_argument("--env", type=Path,
+                   help="lat-long environment map (.exr or .hdr), or constant[:R[,G,B]] for a "
+                        "uniform one (the default, radiance 1, for a scene without any light)")
+    add_camera_option(p)
     p.add_argument("--width", type=int, help="image width (default: manifest, else 256)")
     p.add_argument("--height", type=int, help="image height (default: manifest, else 256)")
     p.add_argument("--max-bounces", type=int, help="surface vertices that gather light (default 8)")
@@ -47,6 +50,12 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
         "--seed", type=int, default=0, help="render seed (replicates use distinct seeds)"
     )
     p.add_argument("--strict", action="store_true", help="unsupported glTF features are errors")
+
+
+def add_camera_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--camera", metavar="auto|INDEX|NAME",
+                   help="auto: frame the scene's bounds from +Z; INDEX / NAME: that glTF camera "
+                        "(default: the manifest's, else the file's first, else auto)")
 
 
 def write_json(path: Path, data: dict | list) -> None:
@@ -69,7 +78,8 @@ def _pick(flag, manifest_value, default):
 
 def resolve(args: argparse.Namespace, spp: int | None = None) -> LoadedScene:
     """Manifest values are defaults; flags override them. Absurd values are input errors."""
-    scene, manifest = load_scene(args.scene, env=args.env, strict=getattr(args, "strict", False))
+    scene, manifest = load_scene(args.scene, env=args.env, strict=getattr(args, "strict", False),
+                                 camera=args.camera)
     m = manifest
     width = _pick(args.width, m.width if m else None, 256)
     height = _pick(args.height, m.height if m else None, 256)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from collections.abc import Callable
 from typing import NoReturn
 
@@ -19,7 +20,7 @@ from oracle.cli.common import (
     EXIT_INTERRUPTED,
     MissingDependencyError,
 )
-from scenes.errors import InputError
+from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError
 
 COMMANDS = (render, bench, chi2, mitsuba, validate, calibrate, mutants)
@@ -57,12 +58,25 @@ def _fail(command: str, message: str) -> None:
     print(f"vpt {command}: error: {one_line(message)}", file=sys.stderr)
 
 
+def _warning_printer(command: str) -> Callable[..., None]:
+    """Warnings (ignored glTF content, what the loader assumed) as one line each, like errors."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        kind = "notice" if issubclass(category, SceneNotice) else "warning"
+        print(f"vpt {command}: {kind}: {one_line(str(message))}", file=sys.stderr)
+
+    return show
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
     try:
-        return int(handler(args) or 0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("default")
+            warnings.showwarning = _warning_printer(args.command)
+            return int(handler(args) or 0)
     except InputError as e:
         _fail(args.command, str(e))
         return EXIT_BAD_INPUT

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from scenes import load_scene
+from scenes import SceneNotice, load_scene
 from scenes.errors import InputError
 from scenes.gltf_loader import load_gltf
 from scenes.model import AlphaMode
@@ -339,19 +339,22 @@ def test_point_light_warns_or_fails_in_strict_mode(tmp_path: Path) -> None:
 
 def test_unsupported_used_extension_warns(tmp_path: Path) -> None:
     b = Builder()
-    b.doc["extensionsUsed"] = ["KHR_texture_transform"]
+    b.doc["extensionsUsed"] = ["KHR_materials_clearcoat"]
     b.node(mesh=b.mesh(TRIANGLE))
-    with pytest.warns(UserWarning, match="KHR_texture_transform"):
+    with pytest.warns(UserWarning, match="KHR_materials_clearcoat"):
         load_gltf(b.write_gltf(tmp_path / "used.gltf"))
 
 
-def test_load_scene_requires_a_camera(tmp_path: Path) -> None:
+def test_load_scene_frames_a_scene_without_camera_or_light(tmp_path: Path) -> None:
     b = Builder()
     b.node(mesh=b.mesh(TRIANGLE))
     path = b.write_gltf(tmp_path / "nocam.gltf")
-    with pytest.raises(InputError) as exc:
-        load_scene(path)
-    assert_input_error(exc, path, "no perspective camera")
+    with pytest.warns(SceneNotice) as notices:
+        scene, _ = load_scene(path)
+    text = " | ".join(str(n.message) for n in notices)
+    assert "no camera" in text and "--camera auto" in text and "no light source" in text
+    assert scene.camera is not None and scene.camera.to_world[2, 3] > 0.0  # on +Z, looking -Z
+    assert scene.env is not None and np.all(scene.env.pixels == 1.0)
 
 
 # ---- broken inputs -----------------------------------------------------------------------------
@@ -471,14 +474,14 @@ def test_other_rejections(tmp_path: Path, edit: Any, words: tuple[str, ...]) -> 
     assert_input_error(exc, path, *words)
 
 
-def test_texcoord_1_rejected(tmp_path: Path) -> None:
+def test_texcoord_2_rejected(tmp_path: Path) -> None:
     b = Builder()
     b.node(mesh=b.mesh(TRIANGLE, material=0))
-    b.doc["materials"] = [{"normalTexture": {"index": 0, "texCoord": 1}}]
-    path = b.write_gltf(tmp_path / "uv1.gltf")
+    b.doc["materials"] = [{"normalTexture": {"index": 0, "texCoord": 2}}]
+    path = b.write_gltf(tmp_path / "uv2.gltf")
     with pytest.raises(InputError) as exc:
         load_gltf(path)
-    assert_input_error(exc, path, "texCoord 1")
+    assert_input_error(exc, path, "texCoord 2")
 
 
 def test_glb_image_in_buffer_view(tmp_path: Path) -> None:
