@@ -19,13 +19,20 @@ The mapping (docs/conventions.md is the contract; each choice is stated where it
   (one-sided) for a single-sided material, ``two_sided_area`` (reference/two_sided_area.py)
   for a double-sided one, as glTF's ``doubleSided`` lights both faces;
 - textures: ``bitmap``, bilinear, LOD 0, base colour sRGB (raw=False), alpha, metallic-
-  roughness and normal maps raw, UVs unchanged, one wrap mode per texture.
+  roughness and normal maps raw, one wrap mode per texture; each texture's coordinate set
+  (TEXCOORD_0 = Mitsuba's uv, TEXCOORD_1 = a mesh attribute) and KHR_texture_transform go to the
+  plugin, which maps the uv before the lookup. Emissive textures must read TEXCOORD_0
+  untransformed (Mitsuba's area emitter evaluates them at its own uv);
+- COLOR_0: mesh attributes ``vertex_color`` (RGB) and ``vertex_color_alpha`` for every mesh of a
+  material some coloured mesh uses (white where a mesh has none); the plugin multiplies base
+  colour and alpha by them.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
@@ -45,11 +52,11 @@ from reference.textures import (
     wrap_mode,
 )
 from scenes.errors import InputError
-from scenes.model import AlphaMode, Material, Scene
+from scenes.model import IDENTITY_UV, AlphaMode, Material, Scene, TextureRef
 from scenes.settings import RenderSettings
 
 # Bump whenever the mapping changes: it is part of every reference cache key.
-EXPORTER_VERSION = "2"
+EXPORTER_VERSION = "3"
 NORMAL_ATTR = gltf_bsdf.NORMAL_ATTR
 FAR_CLIP = 1e6
 GLTF_TO_MITSUBA_CAMERA = np.diag([-1.0, 1.0, -1.0, 1.0])
@@ -107,18 +114,29 @@ def used_materials(scene: Scene) -> list[int]:
     return sorted({scene.meshes[i.mesh].material for i in scene.instances})
 
 
+def texture_refs(mat: Material) -> dict[str, TextureRef]:
+    """The material's textures by plugin slot name (emissive included)."""
+    refs = {"base_color": mat.base_color_texture,
+            "metallic_roughness": mat.metallic_roughness_texture,
+            "normal": mat.normal_texture, "emissive": mat.emissive_texture}
+    return {slot: ref for slot, ref in refs.items() if ref is not None}
+
+
+def colored_materials(meshes: list[WorldMesh]) -> set[int]:
+    """Materials some mesh with COLOR_0 uses: the plugin reads colour attributes for them."""
+    return {wm.material for wm in meshes if wm.colors is not None}
+
+
 def world_meshes(scene: Scene) -> list[WorldMesh]:
     meshes = [world_mesh(scene, k) for k in range(len(scene.instances))]
     for wm in meshes:
         mat = scene.materials[wm.material]
-        textured = (
-            mat.base_color_texture,
-            mat.metallic_roughness_texture,
-            mat.normal_texture,
-            mat.emissive_texture,
-        )
-        if any(t is not None for t in textured) and wm.texcoords is None:
+        sets = {ref.texcoord for ref in texture_refs(mat).values()}
+        if 0 in sets and wm.texcoords is None:
             raise InputError(scene.source, f"{wm.name}: textured material but no TEXCOORD_0")
+        if 1 in sets and wm.texcoords1 is None:
+            raise InputError(scene.source, f"{wm.name}: a texture reads TEXCOORD_1, which the "
+                                           "mesh does not have")
         if mat.normal_texture is not None and wm.tangents is None:
             raise InputError(
                 scene.source,
@@ -147,8 +165,9 @@ def _bitmap_texture(array: np.ndarray, raw: bool, wrap: str) -> dict[str, Any]:
     }
 
 
-def _material_dict(scene: Scene, mat: Material) -> dict[str, Any]:
+def _material_dict(scene: Scene, mat: Material, vertex_color: bool = False) -> dict[str, Any]:
     d: dict[str, Any] = {
+        "vertex_color": vertex_color,
         "type": gltf_bsdf.PLUGIN_NAME,
         "base_color_r": float(mat.base_color[0]),
         "base_color_g": float(mat.base_color[1]),
@@ -177,6 +196,12 @@ def _material_dict(scene: Scene, mat: Material) -> dict[str, Any]:
         tex = texture(scene, mat.normal_texture, f"{label} normal")
         wrap = wrap_mode(scene, tex, f"{label} normal")
         d["normal_texture"] = _bitmap_texture(tex.pixels[..., :3], raw=True, wrap=wrap)
+    for slot, ref in texture_refs(mat).items():
+        if slot == "emissive":
+            continue
+        d[f"{slot}_texcoord"] = int(ref.texcoord)
+        for k, value in enumerate(ref.transform):
+            d[f"{slot}_uv_{k}"] = float(value)
     return d
 
 
@@ -185,9 +210,19 @@ def emitter_plugin(mat: Material) -> str:
     return two_sided_area.PLUGIN_NAME if mat.double_sided else "area"
 
 
-def _emitter_dict(scene: Scene, mat: Material) -> dict[str, Any] | None:
+def _emitter_dict(scene: Scene, mat: Material, wm: WorldMesh | None = None
+                  ) -> dict[str, Any] | None:
     if not mat.is_emissive:
         return None
+    ref = mat.emissive_texture
+    if ref is not None and (ref.texcoord != 0 or tuple(ref.transform) != IDENTITY_UV):
+        raise InputError(scene.source, f"material {mat.name!r}: an emissive texture on "
+                         "TEXCOORD_1 or with KHR_texture_transform is unsupported by the "
+                         "reference (Mitsuba's area emitter reads TEXCOORD_0 untransformed)")
+    varying = wm is not None and wm.colors is not None and np.any(wm.colors[:, 3] != 1.0)
+    if mat.alpha_mode != AlphaMode.OPAQUE and varying:
+        raise InputError(scene.source, f"material {mat.name!r}: emissive with COLOR_0 alpha "
+                         "is unsupported (alpha scales emission; the area emitter's is constant)")
     image, constant = emission(scene, mat)
     plugin = emitter_plugin(mat)
     if image is None:
@@ -199,7 +234,7 @@ def _emitter_dict(scene: Scene, mat: Material) -> dict[str, Any] | None:
     return {"type": plugin, "radiance": _bitmap_texture(image, raw=True, wrap=wrap)}
 
 
-def _mitsuba_mesh(wm: WorldMesh, bsdf, emitter):
+def _mitsuba_mesh(wm: WorldMesh, bsdf, emitter, vertex_color: bool = False):
     import drjit as dr
     import mitsuba as mi
 
@@ -220,6 +255,16 @@ def _mitsuba_mesh(wm: WorldMesh, bsdf, emitter):
         tangents = np.ascontiguousarray(wm.tangents[:, :3]).reshape(-1)
         mesh.add_attribute(gltf_bsdf.TANGENT_ATTR, 3, mi.Float(tangents))
         mesh.add_attribute(gltf_bsdf.TANGENT_SIGN_ATTR, 1, mi.Float(wm.tangents[:, 3].copy()))
+    if vertex_color:
+        colors = wm.colors if wm.colors is not None else np.ones((len(wm.positions), 4),
+                                                                 np.float32)
+        rgb = np.ascontiguousarray(colors[:, :3]).reshape(-1)
+        mesh.add_attribute(gltf_bsdf.COLOR_ATTR, 3, mi.Float(rgb))
+        mesh.add_attribute(gltf_bsdf.COLOR_ALPHA_ATTR, 1, mi.Float(colors[:, 3].copy()))
+    if wm.texcoords1 is not None:
+        uvw = np.zeros((len(wm.positions), 3), np.float32)
+        uvw[:, :2] = wm.texcoords1
+        mesh.add_attribute(gltf_bsdf.TEXCOORD1_ATTR, 3, mi.Float(uvw.reshape(-1)))
     dr.eval()
     return mesh
 
@@ -279,13 +324,16 @@ def export_dict(scene: Scene, settings: RenderSettings) -> dict[str, Any]:
                 "irradiance": _rgb(light.irradiance),
             }
     meshes = world_meshes(scene)
+    colored = colored_materials(meshes)
     bsdfs = {
-        m: mi.load_dict(_material_dict(scene, scene.materials[m])) for m in used_materials(scene)
+        m: mi.load_dict(_material_dict(scene, scene.materials[m], m in colored))
+        for m in used_materials(scene)
     }
     for k, wm in enumerate(meshes):
-        em = _emitter_dict(scene, scene.materials[wm.material])
+        em = _emitter_dict(scene, scene.materials[wm.material], wm)
         emitter = mi.load_dict(em) if em is not None else None
-        out[f"shape_{k}"] = _mitsuba_mesh(wm, bsdfs[wm.material], emitter)
+        out[f"shape_{k}"] = _mitsuba_mesh(wm, bsdfs[wm.material], emitter,
+                                          wm.material in colored)
     return out
 
 
@@ -305,9 +353,24 @@ the reference renders use the gltf_pbr plugin via export_dict. Approximations he
   shading normal; the contract's is about the geometric one), so they shade flat.
 - double-sided emissive materials -> one-sided `area` (stock Mitsuba has no two-sided
   emitter): their back faces are black here, where the contract has them emit too.
+- COLOR_0, TEXCOORD_1 and KHR_texture_transform are not exported (stock `bitmap` reads uv with
+  no transform and `principled` has no vertex colours); `vpt export` warns when a scene has them.
 Exact where the scene does not depend on the BRDF: camera, film, env, lights, emission of
 single-sided materials, alpha of constant value, geometry and winding.
 """
+
+
+def xml_unsupported(scene: Scene, meshes: list[WorldMesh]) -> list[str]:
+    """What the scene has that stock-Mitsuba XML cannot say (see XML_NOTE)."""
+    refs = [r for m in used_materials(scene) for r in texture_refs(scene.materials[m]).values()]
+    lacking = []
+    if colored_materials(meshes):
+        lacking.append("COLOR_0 vertex colours")
+    if any(r.texcoord == 1 for r in refs):
+        lacking.append("TEXCOORD_1 (textures read TEXCOORD_0)")
+    if any(tuple(r.transform) != IDENTITY_UV for r in refs):
+        lacking.append("KHR_texture_transform")
+    return lacking
 
 
 def _xml_value(parent: ET.Element, tag: str, name: str, value: Any) -> ET.Element:
@@ -443,6 +506,10 @@ def export_xml(scene: Scene, settings: RenderSettings, out_dir: Path) -> Path:
             _xml_rgb(e, "irradiance", light.irradiance)
 
     meshes = world_meshes(scene)
+    lacking = xml_unsupported(scene, meshes)
+    if lacking:
+        warnings.warn(f"{scene.source}: the stock-Mitsuba XML leaves out {', '.join(lacking)} "
+                      "(the reference renders through export_dict have them)", stacklevel=2)
     ids = {m: _xml_material(root, scene, m, out_dir) for m in used_materials(scene)}
     for k, wm in enumerate(meshes):
         mat = scene.materials[wm.material]

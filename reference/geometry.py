@@ -29,6 +29,8 @@ class WorldMesh:
     material: int
     texcoords: np.ndarray | None = None  # (N, 2) float32, unchanged from glTF
     tangents: np.ndarray | None = None  # (N, 4) float32, xyz unit, w = +-1
+    texcoords1: np.ndarray | None = None  # (N, 2) float32, TEXCOORD_1 unchanged
+    colors: np.ndarray | None = None  # (N, 4) float32, COLOR_0 (linear RGBA)
 
     def face_normals(self) -> np.ndarray:
         """(M, 3) geometric normals cross(p1 - p0, p2 - p0), normalised (zero for degenerate)."""
@@ -65,6 +67,7 @@ def world_mesh(scene: Scene, instance_index: int) -> WorldMesh:
         indices = indices[:, [0, 2, 1]]
     normal_matrix = np.linalg.inv(linear).T
     texcoords, tangents = mesh.texcoords, mesh.tangents
+    texcoords1, colors = mesh.texcoords1, mesh.colors
     if mesh.normals is not None:
         normals = _unit(mesh.normals.astype(np.float64) @ normal_matrix.T)
     else:  # flat shading: one vertex per triangle corner, carrying its face's normal
@@ -72,6 +75,8 @@ def world_mesh(scene: Scene, instance_index: int) -> WorldMesh:
         p = p[corners]
         texcoords = None if texcoords is None else texcoords[corners]
         tangents = None if tangents is None else tangents[corners]
+        texcoords1 = None if texcoords1 is None else texcoords1[corners]
+        colors = None if colors is None else colors[corners]
         indices = np.arange(len(p), dtype=np.uint32).reshape(-1, 3)
         face = np.cross(p[1::3] - p[0::3], p[2::3] - p[0::3])
         normals = np.repeat(_unit(face), 3, axis=0)
@@ -89,4 +94,6 @@ def world_mesh(scene: Scene, instance_index: int) -> WorldMesh:
         material=mesh.material,
         texcoords=None if texcoords is None else texcoords.astype(np.float32),
         tangents=tangents,
+        texcoords1=None if texcoords1 is None else texcoords1.astype(np.float32),
+        colors=None if colors is None else colors.astype(np.float32),
     )

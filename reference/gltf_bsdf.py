@@ -21,7 +21,13 @@ that pass the direction test; sampled directions failing it are returned as inva
 
 Mesh attributes the exporter adds (world space): ``vertex_shading_normal`` (3 floats, the
 glTF vertex normals; every mesh has it) and, for normal-mapped materials, ``vertex_tangent`` (3)
-and ``vertex_tangent_w`` (1, the bitangent sign).
+and ``vertex_tangent_w`` (1, the bitangent sign); for materials with ``vertex_color``,
+``vertex_color`` (3, COLOR_0's RGB) and ``vertex_color_alpha`` (1); for materials with a texture
+on TEXCOORD_1, ``vertex_texcoord1`` (3: u, v, 0; Mitsuba interpolates 1 or 3 floats).
+
+Texture coordinates: each texture slot reads Mitsuba's uv (TEXCOORD_0) or the TEXCOORD_1
+attribute, then applies its KHR_texture_transform (a 2x3 affine map, ``SLOT_uv`` properties),
+before the bitmap's own filtering and wrap mode.
 """
 
 from __future__ import annotations
@@ -41,6 +47,11 @@ NS_VIEW_EPS = 1e-3
 NORMAL_ATTR = "vertex_shading_normal"
 TANGENT_ATTR = "vertex_tangent"
 TANGENT_SIGN_ATTR = "vertex_tangent_w"
+COLOR_ATTR = "vertex_color"
+COLOR_ALPHA_ATTR = "vertex_color_alpha"
+TEXCOORD1_ATTR = "vertex_texcoord1"
+SLOTS = ("base_color", "metallic_roughness", "normal")  # the textures this plugin reads
+IDENTITY_UV = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0)
 
 
 def _dot(a: mi.Vector3f, b: mi.Vector3f) -> mi.Float:
@@ -78,6 +89,13 @@ class GltfPbrBSDF(mi.BSDF):
         self.alpha_tex = props.get("alpha_texture", None)
         self.mr_tex = props.get("metallic_roughness_texture", None)
         self.normal_tex = props.get("normal_texture", None)
+        self.vertex_color = bool(props.get("vertex_color", False))
+        # per slot: (texcoord set, 2x3 transform); the alpha texture shares base colour's
+        self.uv_maps = {
+            slot: (int(props.get(f"{slot}_texcoord", 0)),
+                   tuple(float(props.get(f"{slot}_uv_{k}", IDENTITY_UV[k])) for k in range(6)))
+            for slot in SLOTS
+        }
         if self.alpha_mode not in (ALPHA_OPAQUE, ALPHA_MASK, ALPHA_BLEND):
             raise ValueError(f"gltf_pbr: alpha_mode {self.alpha_mode} is not 0, 1 or 2")
 
@@ -97,15 +115,31 @@ class GltfPbrBSDF(mi.BSDF):
 
     # ------------------------------------------------------------------ surface setup
 
+    def _at(self, slot: str, si: mi.SurfaceInteraction3f, active: mi.Bool):
+        """``si`` with the uv this slot's texture reads: its set, then its transform."""
+        texcoord, t = self.uv_maps[slot]
+        if texcoord == 0 and t == IDENTITY_UV:
+            return si
+        if texcoord == 1:
+            a = si.shape.eval_attribute_3(TEXCOORD1_ATTR, si, active)
+            u, v = a.x, a.y
+        else:
+            u, v = si.uv.x, si.uv.y
+        out = mi.SurfaceInteraction3f(si)
+        out.uv = mi.Point2f(t[0] * u + t[1] * v + t[2], t[3] * u + t[4] * v + t[5])
+        return out
+
     def _material(self, si: mi.SurfaceInteraction3f, active: mi.Bool):
         """Base colour c, metallic m and GGX alpha a at the hit."""
         c = mi.Color3f(*self.base_color)
+        if self.vertex_color:  # COLOR_0 multiplies the base colour
+            c = c * mi.Color3f(si.shape.eval_attribute_3(COLOR_ATTR, si, active))
         if self.base_color_tex is not None:
-            c = c * mi.Color3f(self.base_color_tex.eval(si, active))
+            c = c * mi.Color3f(self.base_color_tex.eval(self._at("base_color", si, active), active))
         m = mi.Float(self.metallic)
         r = mi.Float(self.roughness)
         if self.mr_tex is not None:
-            t = mi.Color3f(self.mr_tex.eval(si, active))
+            t = mi.Color3f(self.mr_tex.eval(self._at("metallic_roughness", si, active), active))
             m = m * t.z
             r = r * t.y
         a = dr.clip(r * r, ALPHA_MIN, 1.0)
@@ -113,8 +147,10 @@ class GltfPbrBSDF(mi.BSDF):
 
     def _opacity(self, si: mi.SurfaceInteraction3f, active: mi.Bool) -> mi.Float:
         alpha = mi.Float(self.alpha_factor)
+        if self.vertex_color:
+            alpha = alpha * si.shape.eval_attribute_1(COLOR_ALPHA_ATTR, si, active)
         if self.alpha_tex is not None:
-            alpha = alpha * self.alpha_tex.eval_1(si, active)
+            alpha = alpha * self.alpha_tex.eval_1(self._at("base_color", si, active), active)
         if self.alpha_mode == ALPHA_MASK:
             return dr.select(alpha >= self.alpha_cutoff, 1.0, 0.0)
         if self.alpha_mode == ALPHA_BLEND:
@@ -147,7 +183,7 @@ class GltfPbrBSDF(mi.BSDF):
         w = si.shape.eval_attribute_1(TANGENT_SIGN_ATTR, si, active)
         t = dr.normalize(t - n * _dot(n, t))  # Gram-Schmidt against the interpolated normal
         b = dr.select(w < 0.0, -1.0, 1.0) * dr.cross(n, t)
-        tex = mi.Color3f(self.normal_tex.eval(si, active))
+        tex = mi.Color3f(self.normal_tex.eval(self._at("normal", si, active), active))
         n_ts = mi.Vector3f(
             (2.0 * tex.x - 1.0) * self.normal_scale,
             (2.0 * tex.y - 1.0) * self.normal_scale,

@@ -62,7 +62,8 @@ def _hash_scene(h, scene: Scene) -> None:
     """The scene model itself: covers in-memory scenes, and loaders that post-process files."""
     for mesh in scene.meshes:
         h.update(f"mesh:{mesh.name}:{mesh.material}".encode())
-        for a in (mesh.positions, mesh.indices, mesh.normals, mesh.texcoords, mesh.tangents):
+        for a in (mesh.positions, mesh.indices, mesh.normals, mesh.texcoords, mesh.tangents,
+                  mesh.texcoords1, mesh.colors):
             _hash_array(h, a)
     for inst in scene.instances:
         h.update(f"inst:{inst.mesh}".encode())

@@ -18,8 +18,8 @@ def srgb_to_linear(u8: np.ndarray) -> np.ndarray:
 
 
 def texture(scene: Scene, ref: TextureRef, what: str) -> Texture:
-    if ref.texcoord != 0:
-        raise InputError(scene.source, f"{what}: TEXCOORD_{ref.texcoord} unsupported (0 only)")
+    if ref.texcoord not in (0, 1):
+        raise InputError(scene.source, f"{what}: TEXCOORD_{ref.texcoord} unsupported (0 or 1)")
     if not 0 <= ref.index < len(scene.textures):
         raise InputError(scene.source, f"{what}: texture {ref.index} out of range")
     tex = scene.textures[ref.index]

@@ -35,19 +35,21 @@ def world_bounds(scene: Scene) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def auto_camera(scene: Scene, yfov: float = AUTO_YFOV) -> Camera:
-    """A camera on the +Z axis of the bounds' centre, far enough that the bounding sphere fits
-    the vertical field of view (distance r / sin(yfov / 2))."""
+    """A camera on the +Z axis of the bounds' centre, looking along -Z, far enough that the
+    box's front face (its larger half extent in x or y, plus a 10 % margin) fills the vertical
+    field of view: distance = half depth + 1.1 max(hx, hy) / tan(yfov / 2)."""
     bounds = world_bounds(scene)
     if bounds is None:
-        centre, radius = np.zeros(3), _EMPTY_RADIUS
+        centre, half = np.zeros(3), np.full(3, _EMPTY_RADIUS)
     else:
         centre = 0.5 * (bounds[0] + bounds[1])
-        radius = 0.5 * float(np.linalg.norm(bounds[1] - bounds[0])) or _EMPTY_RADIUS
-    distance = radius / math.sin(0.5 * yfov)
+        half = 0.5 * (bounds[1] - bounds[0])
+    extent = max(float(half[0]), float(half[1])) or float(half[2]) or _EMPTY_RADIUS
+    distance = float(half[2]) + 1.1 * extent / math.tan(0.5 * yfov)
     to_world = np.eye(4)
     to_world[:3, 3] = centre + np.array([0.0, 0.0, distance])
-    # The sphere starts at distance - r >= 1.6 r: a near plane at 1 % of r clips nothing.
-    return Camera(to_world=to_world, yfov=yfov, znear=0.01 * radius)
+    # The box starts at distance - hz >= 2.6 extent: a near plane at 1 % of it clips nothing.
+    return Camera(to_world=to_world, yfov=yfov, znear=0.01 * extent)
 
 
 def look_at_camera(eye: Sequence[float], target: Sequence[float], up: Sequence[float],

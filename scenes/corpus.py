@@ -14,7 +14,7 @@ import numpy as np
 
 from scenes import procedural as pg
 from scenes import textures as tx
-from scenes.gltf_builder import CLAMP_TO_EDGE, GltfBuilder, MaterialSpec
+from scenes.gltf_builder import CLAMP_TO_EDGE, MIRRORED_REPEAT, GltfBuilder, MaterialSpec
 from scenes.transforms import axis_angle, facing, look_at, trs_matrix
 
 
@@ -373,7 +373,161 @@ def default() -> SceneSpec:
                     "sky-and-sun env map.")
 
 
+# -- glTF features (issue 13): each supported row of docs/gltf-features.md has a scene here ----
+
+
+def _grid(n: int, size: float) -> pg.MeshData:
+    """An n x n-quad grid in the XY plane facing +Z, uv over [0, 1]^2 (image top at +Y)."""
+    t = np.linspace(-0.5, 0.5, n + 1) * size
+    x, y = np.meshgrid(t, -t)  # row 0 at the top (+Y)
+    pos = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
+    uv = np.stack([(x.ravel() / size + 0.5), (0.5 - y.ravel() / size)], axis=1)
+    idx = []
+    for r in range(n):
+        for c in range(n):
+            a, b_, c_, d = r * (n + 1) + c, r * (n + 1) + c + 1, (r + 1) * (n + 1) + c, \
+                (r + 1) * (n + 1) + c + 1
+            idx += [(a, c_, d), (a, d, b_)]
+    nrm = np.tile([0.0, 0.0, 1.0], (len(pos), 1))
+    tan = np.tile([1.0, 0.0, 0.0, 1.0], (len(pos), 1))
+    return pg.MeshData(pos.astype(np.float32), nrm.astype(np.float32), uv.astype(np.float32),
+                       tan.astype(np.float32), np.asarray(idx, dtype=np.uint32))
+
+
+def vertex_color() -> SceneSpec:
+    w, h = 96, 64
+    b = GltfBuilder()
+    grid = _grid(4, 2.0)
+    rainbow = np.stack([grid.uvs[:, 0], 1.0 - grid.uvs[:, 1], 0.5 + 0.0 * grid.uvs[:, 0]], 1)
+    floor = b.add_material(MaterialSpec("colored_floor", roughness=0.7))
+    b.add_node("floor", mesh=b.add_mesh("floor", material=floor, colors=rainbow,
+                                        **grid.arrays()),
+               translation=(0.0, -0.6, -0.6), rotation=axis_angle((1, 0, 0), -90.0))
+    ball = pg.uv_sphere(0.45, 24, 12)
+    rgba8 = np.round(255 * np.concatenate([0.5 + 0.5 * ball.normals, np.full((len(
+        ball.normals), 1), 0.3)], 1)).astype(np.uint8)  # alpha 0.3, ignored: OPAQUE
+    plastic = b.add_material(MaterialSpec("u8_rgba_sphere", base_color=(0.9, 0.9, 0.9, 1.0),
+                                          roughness=0.35))
+    b.add_node("sphere", mesh=b.add_mesh("sphere", material=plastic, colors=rgba8,
+                                         encodings={"COLOR_0": (np.uint8, True)},
+                                         **ball.arrays()), translation=(-0.6, -0.15, -0.4))
+    card = _grid(3, 0.9)
+    fade = np.concatenate([np.tile([1.0, 0.55, 0.2], (len(card.uvs), 1)),
+                           0.15 + 0.85 * card.uvs[:, :1]], 1)
+    rgba16 = np.round(65535 * fade).astype(np.uint16)
+    checks = b.add_texture("checker", tx.checker(16, 4, (1.0, 1.0, 1.0), (0.3, 0.3, 0.3)))
+    blend = b.add_material(MaterialSpec("u16_rgba_blend_card", base_color_texture=checks,
+                                        roughness=0.6, alpha_mode="BLEND", double_sided=True))
+    b.add_node("card", mesh=b.add_mesh("card", material=blend, colors=rgba16,
+                                       encodings={"COLOR_0": (np.uint16, True)},
+                                       **card.arrays()),
+               translation=(0.55, -0.1, 0.0), rotation=axis_angle((0, 1, 0), -15.0))
+    _sun(b, (0.4, -0.8, -0.6), (1.0, 0.97, 0.92), 2.5)
+    _camera(b, w, h, (0, 0.5, 2.6), (0, -0.2, -0.3), 40.0)
+    return SceneSpec(
+        "vertex_color", b, pg.env_uniform(16, 8, (0.25, 0.27, 0.3)), w, h, spp=64,
+        max_bounces=3, directional_lights=True, tests=["validate", "gltf_features"],
+        validate=_budget(48, 32, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        description="COLOR_0 multiplying base colour: float RGB on a floor grid, normalized "
+                    "unsigned byte RGBA on an opaque sphere (its alpha 0.3 must be ignored), "
+                    "normalized unsigned short RGBA on a BLEND card whose vertex alpha ramps "
+                    "0.15-1 and multiplies a checker texture; sun and dim uniform env.")
+
+
+def texcoord_transform() -> SceneSpec:
+    w, h = 96, 64
+    b = GltfBuilder()
+    letters = b.add_texture("quadrant_f", tx.quadrant_f(32), CLAMP_TO_EDGE, CLAMP_TO_EDGE)
+    checks = b.add_texture("checker", tx.checker(16, 2, (0.9, 0.8, 0.2), (0.1, 0.3, 0.8)),
+                           MIRRORED_REPEAT, MIRRORED_REPEAT)
+    mr = b.add_texture("mr", tx.metallic_roughness_checker(16, 2, (0.2, 0.9)))
+    bumps = b.add_texture("normal", tx.dome_normal_map(32, 0.42, 1.0))
+    transform = {"KHR_texture_transform": {"offset": [0.2, -0.1], "rotation": 0.5,
+                                           "scale": [1.3, 0.8]}}
+    uv1_card = b.add_material(MaterialSpec(
+        "uv1_transformed_clamp", base_color_texture=letters, roughness=0.8,
+        texture_info={"baseColorTexture": {"texCoord": 1, "extensions": transform}}))
+    card = pg.quad(1.0, 1.0)
+    uv1 = np.ascontiguousarray(card.uvs[:, ::-1])  # TEXCOORD_1: u and v swapped
+    b.add_node("uv1_card", mesh=b.add_mesh("uv1_card", material=uv1_card, uvs1=uv1,
+                                           **card.arrays()), translation=(-0.6, 0.0, 0.0))
+    mirrored = b.add_material(MaterialSpec(
+        "mirrored_scaled", base_color_texture=checks, metallic_roughness_texture=mr,
+        metallic=1.0, roughness=1.0, normal_texture=bumps, normal_scale=0.8,
+        texture_info={
+            "baseColorTexture": {"extensions": {"KHR_texture_transform": {
+                "scale": [2.5, 1.5], "offset": [-0.25, 0.0]}}},
+            "metallicRoughnessTexture": {"extensions": {"KHR_texture_transform": {
+                "rotation": 0.785398}}},
+            "normalTexture": {"texCoord": 1, "extensions": {"KHR_texture_transform": {
+                "scale": [2.0, 2.0]}}}}))
+    card2 = pg.quad(1.0, 1.0)
+    b.add_node("mirrored_card", mesh=b.add_mesh("mirrored_card", material=mirrored,
+                                                uvs1=card2.uvs * 0.5, **card2.arrays()),
+               translation=(0.6, 0.0, 0.0), rotation=axis_angle((0, 1, 0), -20.0))
+    _sun(b, (0.2, -0.5, -1.0), (1.0, 0.97, 0.92), 2.0)
+    _camera(b, w, h, (0, 0.1, 2.2), (0, 0.0, 0.0), 40.0)
+    return SceneSpec(
+        "texcoord_transform", b, pg.env_sky(64, 32, sun_uv=(0.55, 0.3)), w, h, spp=64,
+        max_bounces=2, directional_lights=True, tests=["validate", "gltf_features"],
+        validate=_budget(48, 32, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        description="Texture coordinates: a card whose base colour reads TEXCOORD_1 (u and v "
+                    "swapped) through KHR_texture_transform (offset, rotation 0.5, scale) with "
+                    "CLAMP_TO_EDGE, and a metal card with a MIRRORED_REPEAT checker scaled and "
+                    "offset, a rotated metallicRoughness texture and a normal map on TEXCOORD_1 "
+                    "scaled 2x; sun and sky.")
+
+
+def gltf_encodings() -> SceneSpec:
+    w, h = 64, 64
+    b = GltfBuilder()
+    # Scene 0, never shown: a bright emissive wall. The file's `scene` is 1.
+    glow = b.add_material(MaterialSpec("decoy_glow", emissive=(1.0, 0.0, 1.0)))
+    decoy = _object(b, "decoy_wall", pg.quad(10.0, 10.0), glow, translation=(0, 0, 2))
+    # KHR_mesh_quantization: positions as normalized shorts, normals as normalized bytes,
+    # texture coordinates as normalized unsigned bytes (core).
+    ball = pg.uv_sphere(1.0, 24, 12)
+    q_pos = np.round(ball.positions * 32767).astype(np.int16)
+    q_nrm = np.round(ball.normals * 127).astype(np.int8)
+    q_uv = np.round(np.clip(ball.uvs, 0, 1) * 255).astype(np.uint8)
+    b.use_extension("KHR_mesh_quantization")
+    marble = b.add_texture("stripes", tx.stripes(16, 4, (0.9, 0.9, 0.85), (0.6, 0.2, 0.1)))
+    quant = b.add_material(MaterialSpec("quantized", base_color_texture=marble, roughness=0.4))
+    qmesh = b.add_mesh("quantized_sphere", q_pos, ball.indices, quant, normals=q_nrm, uvs=q_uv,
+                       encodings={"POSITION": (np.int16, True), "NORMAL": (np.int8, True),
+                                  "TEXCOORD_0": (np.uint8, True)})
+    # A matrix node (scale 0.5, moved left) parents a TRS node (rotated, moved up).
+    group = b.add_node("matrix_group", matrix=trs_matrix(translation=(-0.7, 0.0, 0.0),
+                                                         scale=(0.5, 0.5, 0.5)))
+    b.add_node("quantized_sphere", mesh=qmesh, translation=(0.0, 0.4, 0.0),
+               rotation=axis_angle((1, 0, 0), 30.0), parent=group)
+    # Sparse accessor: a grid whose centre vertices the sparse values push towards the viewer.
+    grid = _grid(4, 1.2)
+    sparse_idx = [6, 7, 8, 11, 12, 13, 16, 17, 18]
+    bump = grid.positions[sparse_idx] + np.float32([0.0, 0.0, 0.25])
+    bump[4, 2] += 0.2  # the centre vertex higher still
+    clay = b.add_material(MaterialSpec("sparse_clay", base_color=(0.3, 0.6, 0.8, 1.0),
+                                       roughness=0.6, double_sided=True))
+    gmesh = b.add_mesh("sparse_grid", grid.positions, grid.indices, clay, uvs=grid.uvs,
+                       tangents=grid.tangents)  # no NORMAL: the loader's smooth normals
+    b.add_sparse(b.mesh_accessor(gmesh, "POSITION"), sparse_idx, bump)
+    sparse_node = b.add_node("sparse_grid", mesh=gmesh, translation=(0.55, 0.0, 0.0),
+                             rotation=axis_angle((0, 1, 0), -25.0))
+    b.set_scenes([[decoy], [group, sparse_node]], default=1)
+    return SceneSpec(
+        "gltf_encodings", b, None, w, h, spp=64, max_bounces=3, directional_lights=None,
+        tests=["validate", "gltf_features", "defaults"],
+        validate=_budget(48, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        description="Encodings and defaults: no camera and no light (framed automatically from "
+                    "+Z, lit by the built-in uniform environment), two glTF scenes with `scene` "
+                    "1 chosen (scene 0 is a magenta emissive wall), a KHR_mesh_quantization "
+                    "sphere (normalized short positions, byte normals, unsigned byte uvs) under "
+                    "a matrix node and a TRS node, and a grid whose POSITION accessor has "
+                    "sparse substitutions (its middle pushed forward).")
+
+
 SCENES: list[Callable[[], SceneSpec]] = [
     furnace, cornell, env_glossy, alpha, normal_map, emissive, emitter_sides,
     rosetta_env_onehot, rosetta_env_ramp, rosetta_card, default,
+    vertex_color, texcoord_transform, gltf_encodings,
 ]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +17,10 @@ import numpy as np
 from PIL import Image
 
 # glTF enums
-FLOAT, UINT32 = 5126, 5125
+BYTE, UBYTE, SHORT, USHORT, UINT32, FLOAT = 5120, 5121, 5122, 5123, 5125, 5126
+_COMPONENT_TYPE = {np.dtype(np.int8): BYTE, np.dtype(np.uint8): UBYTE,
+                   np.dtype(np.int16): SHORT, np.dtype(np.uint16): USHORT,
+                   np.dtype(np.uint32): UINT32, np.dtype(np.float32): FLOAT}
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
 LINEAR = 9729
 REPEAT, CLAMP_TO_EDGE, MIRRORED_REPEAT = 10497, 33071, 33648
@@ -54,6 +57,8 @@ class MaterialSpec:
     alpha_mode: str = "OPAQUE"  # OPAQUE | MASK | BLEND
     alpha_cutoff: float = 0.5  # written only for MASK (the spec ignores it otherwise)
     double_sided: bool = False
+    # extra textureInfo members by glTF key ("baseColorTexture", ...): texCoord, extensions
+    texture_info: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 class GltfBuilder:
@@ -74,10 +79,19 @@ class GltfBuilder:
         self._lights: list[dict[str, Any]] = []
         self._nodes: list[dict[str, Any]] = []
         self._extensions: set[str] = set()
+        self._scenes: list[list[int]] | None = None  # None: one scene of every root node
+        self._scene = 0
+
+    def set_scenes(self, scenes: list[list[int]], default: int) -> None:
+        """Several glTF scenes (lists of root nodes) and the ``scene`` index to show."""
+        self._scenes, self._scene = scenes, default
+
+    def use_extension(self, name: str) -> None:
+        self._extensions.add(name)
 
     # -- binary data ----------------------------------------------------------------------------
-    def _accessor(self, role: str, data: np.ndarray, dtype: type, target: int,
-                  with_bounds: bool) -> int:
+    def _accessor(self, role: str, data: np.ndarray, dtype: type, target: int | None,
+                  with_bounds: bool, normalized: bool = False) -> int:
         arr = np.ascontiguousarray(data, dtype=dtype)
         if arr.ndim == 1:
             arr = arr[:, None]
@@ -85,24 +99,67 @@ class GltfBuilder:
         key = (role, arr.shape, arr.tobytes())
         if key in self._accessor_cache:  # same data, same semantic: share (one sphere, N materials)
             return self._accessor_cache[key]
-        while len(self._bin) % 4:  # every component here is 4 bytes: keep views 4-aligned
-            self._bin.append(0)
-        view = {"buffer": 0, "byteOffset": len(self._bin), "byteLength": arr.nbytes}
-        view["target"] = target
-        self._bin += arr.tobytes()
-        self._buffer_views.append(view)
+        view = self._view(arr, target)
         acc: dict[str, Any] = {
-            "bufferView": len(self._buffer_views) - 1,
-            "componentType": FLOAT if dtype == np.float32 else UINT32,
+            "bufferView": view,
+            "componentType": _COMPONENT_TYPE[arr.dtype],
             "count": int(count),
             "type": _ACCESSOR_TYPE[ncomp],
         }
-        if with_bounds:  # required for POSITION; exact float32 values, so no rounding
+        if normalized:
+            acc["normalized"] = True
+        if with_bounds:  # required for POSITION; exact values, so no rounding
             acc["min"] = [float(v) for v in arr.min(axis=0)]
             acc["max"] = [float(v) for v in arr.max(axis=0)]
         self._accessors.append(acc)
         self._accessor_cache[key] = len(self._accessors) - 1
         return self._accessor_cache[key]
+
+    def _view(self, arr: np.ndarray, target: int | None) -> int:
+        """A 4-aligned buffer view of ``arr`` (count, ncomp); vertex elements whose size is not
+        a multiple of 4 (u8 VEC3, u16 VEC3) are padded, with a byteStride, as glTF requires."""
+        while len(self._bin) % 4:
+            self._bin.append(0)
+        elem = arr.dtype.itemsize * arr.shape[1]
+        view: dict[str, Any] = {"buffer": 0, "byteOffset": len(self._bin)}
+        if target == ARRAY_BUFFER and elem % 4:
+            stride = elem + (-elem % 4)
+            padded = np.zeros((arr.shape[0], stride), np.uint8)
+            padded[:, :elem] = arr.view(np.uint8).reshape(arr.shape[0], elem)
+            data = padded.tobytes()
+            view["byteStride"] = stride
+        else:
+            data = arr.tobytes()
+        view["byteLength"] = len(data)
+        if target is not None:
+            view["target"] = target
+        self._bin += data
+        self._buffer_views.append(view)
+        return len(self._buffer_views) - 1
+
+    def add_sparse(self, accessor: int, indices: Sequence[int], values: np.ndarray) -> None:
+        """Give an accessor (not shared with another attribute) sparse substitutions."""
+        acc = self._accessors[accessor]
+        if acc["bufferView"] in {a.get("bufferView") for i, a in enumerate(self._accessors)
+                                 if i != accessor}:
+            raise ValueError("sparse substitution on a shared accessor")
+        idx = np.asarray(indices, dtype=np.uint16)[:, None]
+        vals = np.ascontiguousarray(values, dtype=np.float32).reshape(len(idx), -1)
+        acc["sparse"] = {
+            "count": len(idx),
+            "indices": {"bufferView": self._view(idx, None), "componentType": USHORT},
+            "values": {"bufferView": self._view(vals, None)},
+        }
+        if "min" in acc:  # bounds cover the substituted values too
+            base = np.asarray(acc["min"]), np.asarray(acc["max"])
+            acc["min"] = [float(v) for v in np.minimum(base[0], vals.min(axis=0))]
+            acc["max"] = [float(v) for v in np.maximum(base[1], vals.max(axis=0))]
+        for key in list(self._accessor_cache):  # never hand this accessor out again
+            if self._accessor_cache[key] == accessor:
+                del self._accessor_cache[key]
+
+    def mesh_accessor(self, mesh: int, attribute: str) -> int:
+        return self._meshes[mesh]["primitives"][0]["attributes"][attribute]
 
     def add_mesh(
         self,
@@ -113,19 +170,32 @@ class GltfBuilder:
         normals: np.ndarray | None = None,
         uvs: np.ndarray | None = None,
         tangents: np.ndarray | None = None,
+        *,
+        uvs1: np.ndarray | None = None,
+        colors: np.ndarray | None = None,
+        encodings: dict[str, tuple[type, bool]] | None = None,
     ) -> int:
-        """One mesh with one triangle primitive. ``indices`` is (M, 3) or flat, < len(positions)."""
+        """One mesh with one triangle primitive. ``indices`` is (M, 3) or flat, < len(positions).
+
+        ``colors`` (N, 3|4) is COLOR_0; ``encodings`` maps an attribute to (numpy dtype,
+        normalized) for integer encodings: the data is then given already quantized."""
         n = len(positions)
         idx = np.asarray(indices).reshape(-1)
         if idx.size % 3 or (idx.size and (idx.min() < 0 or idx.max() >= n)):
             raise ValueError(f"{name}: indices must be triangles into {n} vertices")
-        attrs = {"POSITION": self._accessor("POSITION", positions, np.float32, ARRAY_BUFFER, True)}
+        enc = encodings or {}
+        pos_type, pos_norm = enc.get("POSITION", (np.float32, False))
+        attrs = {"POSITION": self._accessor("POSITION", positions, pos_type, ARRAY_BUFFER, True,
+                                            pos_norm)}
+        color_comps = np.shape(colors)[1] if colors is not None else 4
         for key, arr, ncomp in (("NORMAL", normals, 3), ("TANGENT", tangents, 4),
-                                ("TEXCOORD_0", uvs, 2)):
+                                ("TEXCOORD_0", uvs, 2), ("TEXCOORD_1", uvs1, 2),
+                                ("COLOR_0", colors, color_comps)):
             if arr is not None:
                 if np.shape(arr) != (n, ncomp):
                     raise ValueError(f"{name}: {key} must be ({n}, {ncomp})")
-                attrs[key] = self._accessor(key, arr, np.float32, ARRAY_BUFFER, False)
+                dtype, norm = enc.get(key, (np.float32, False))
+                attrs[key] = self._accessor(key, arr, dtype, ARRAY_BUFFER, False, norm)
         prim = {
             "attributes": attrs,
             "indices": self._accessor("indices", idx, np.uint32, ELEMENT_ARRAY_BUFFER, False),
@@ -151,21 +221,28 @@ class GltfBuilder:
         self._textures.append(tex)
         return len(self._textures) - 1
 
+    def _info(self, m: MaterialSpec, key: str, index: int, **extra: Any) -> dict[str, Any]:
+        info = {"index": index, **extra, **m.texture_info.get(key, {})}
+        self._extensions.update(info.get("extensions", {}))
+        return info
+
     def add_material(self, m: MaterialSpec) -> int:
         pbr: dict[str, Any] = {"baseColorFactor": _nums(m.base_color)}
         if m.base_color_texture is not None:
-            pbr["baseColorTexture"] = {"index": m.base_color_texture}
+            pbr["baseColorTexture"] = self._info(m, "baseColorTexture", m.base_color_texture)
         pbr["metallicFactor"] = _num(m.metallic)
         pbr["roughnessFactor"] = _num(m.roughness)
         if m.metallic_roughness_texture is not None:
-            pbr["metallicRoughnessTexture"] = {"index": m.metallic_roughness_texture}
+            pbr["metallicRoughnessTexture"] = self._info(m, "metallicRoughnessTexture",
+                                                         m.metallic_roughness_texture)
         mat: dict[str, Any] = {"name": m.name, "pbrMetallicRoughness": pbr}
         if m.normal_texture is not None:
-            mat["normalTexture"] = {"index": m.normal_texture, "scale": _num(m.normal_scale)}
+            mat["normalTexture"] = self._info(m, "normalTexture", m.normal_texture,
+                                              scale=_num(m.normal_scale))
         if any(m.emissive):
             mat["emissiveFactor"] = _nums(m.emissive)
         if m.emissive_texture is not None:
-            mat["emissiveTexture"] = {"index": m.emissive_texture}
+            mat["emissiveTexture"] = self._info(m, "emissiveTexture", m.emissive_texture)
         if m.alpha_mode not in ("OPAQUE", "MASK", "BLEND"):
             raise ValueError(f"{m.name}: bad alpha mode {m.alpha_mode}")
         if m.alpha_mode != "OPAQUE":
@@ -239,8 +316,9 @@ class GltfBuilder:
         doc: dict[str, Any] = {"asset": {"version": "2.0", "generator": self._generator}}
         if self._extensions:
             doc["extensionsUsed"] = sorted(self._extensions)
-        doc["scene"] = 0
-        doc["scenes"] = [{"nodes": [i for i in range(len(self._nodes)) if i not in children]}]
+        doc["scene"] = self._scene
+        roots = [i for i in range(len(self._nodes)) if i not in children]
+        doc["scenes"] = [{"nodes": nodes} for nodes in (self._scenes or [roots])]
         doc["nodes"] = self._nodes
         for key, items in (("meshes", self._meshes), ("materials", self._materials),
                            ("textures", self._textures), ("samplers", self._samplers),

@@ -20,6 +20,7 @@ import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from scenes.errors import InputError
+from scenes.gltf_features import extension_effect
 from scenes.gltf_uri import decode_data_uri, is_data_uri, resolve_file_uri
 from scenes.model import (
     IDENTITY_UV,
@@ -49,6 +50,8 @@ MAX_TRIANGLES = 50_000_000  # instanced, over the whole scene
 MAX_JSON_BYTES = 64 << 20  # a .gltf file or a GLB's JSON chunk; data: URIs included
 # An accessor without a bufferView is all zeros: memory the file does not pay for, so bounded.
 MAX_ZERO_ACCESSOR_BYTES = 64 << 20
+# glTF's rotations are unit quaternions; exporters round them, a broken one is far off.
+ROTATION_UNIT_TOLERANCE = 1e-3
 
 _GLB_MAGIC = 0x46546C67  # "glTF"
 _CHUNK_JSON = 0x4E4F534A
@@ -236,7 +239,12 @@ class _Loader:
             raise self._error(f"required extension(s) unsupported: {', '.join(bad)}")
         used = sorted(set(self.doc.get("extensionsUsed", [])) - SUPPORTED_EXTENSIONS)
         if used:
-            self._warn(f"ignoring unsupported extension(s): {', '.join(used)}")
+            effects = "; ".join(f"{e}: {extension_effect(e)}" for e in used)
+            self._warn(f"ignoring unsupported extension(s) {', '.join(used)} (the image has "
+                       f"{effects})")
+        if self.doc.get("animations"):
+            self._warn(f"{len(self.doc['animations'])} animation(s) ignored: the scene is drawn "
+                       "in its rest pose")
 
     def _item(self, kind: str, index: Any, referrer: str) -> dict[str, Any]:
         items = self.doc.get(kind, [])
@@ -277,6 +285,9 @@ class _Loader:
         return order
 
     def _local_matrix(self, node: dict[str, Any], index: int) -> np.ndarray:
+        if "matrix" in node and any(k in node for k in ("translation", "rotation", "scale")):
+            raise self._error(f"node {index}: has both a matrix and translation / rotation / "
+                              "scale (glTF allows one or the other)")
         if "matrix" in node:
             values = np.asarray(node["matrix"], dtype=np.float64)
             if values.shape != (16,):
@@ -361,6 +372,8 @@ class _Loader:
             raise self._error(f"{label}: yfov {yfov} must be in (0, pi) radians")
         if not znear > 0.0 or not math.isfinite(znear):
             raise self._error(f"{label}: znear {znear} must be positive")
+        if "zfar" in persp and not float(persp["zfar"]) > znear:
+            raise self._error(f"{label}: zfar {persp['zfar']} must be greater than znear {znear}")
         # Cameras ignore the node's scale (glTF spec); keep only the rotation and translation.
         linear = to_world[:3, :3]
         u, sigma, vt = np.linalg.svd(linear)
@@ -428,8 +441,10 @@ class _Loader:
 
     def _load_primitive(self, prim: dict[str, Any], name: str, label: str) -> Mesh:
         mode = prim.get("mode", 4)
-        if mode != 4:
-            raise self._error(f"{label}: primitive mode {mode} unsupported (triangles, 4, only)")
+        if mode not in (4, 5, 6):
+            raise self._error(f"{label}: primitive mode {mode} unsupported (triangles: 4, and "
+                              "strips 5 and fans 6, which become triangles); points and lines "
+                              "have no surface to trace")
         attrs = prim.get("attributes", {})
         if "POSITION" not in attrs:
             raise self._error(f"{label}: no POSITION attribute")
@@ -438,6 +453,7 @@ class _Loader:
         if not np.all(np.isfinite(positions)):
             bad = int(np.argmax(~np.all(np.isfinite(positions), axis=1)))
             raise self._error(f"{label}: non-finite (NaN or Inf) position at vertex {bad}")
+        self._check_bounds(attrs["POSITION"], positions, label)
 
         if "indices" in prim:
             flat = self._accessor(
@@ -445,6 +461,8 @@ class _Loader:
             )[:, 0]
         else:
             flat = np.arange(n, dtype=np.uint32)
+        if mode != 4:
+            flat = _strip_or_fan(flat, mode)
         if len(flat) % 3 != 0:
             raise self._error(f"{label}: {len(flat)} indices is not a multiple of 3")
         if len(flat) // 3 > MAX_TRIANGLES:
@@ -497,6 +515,22 @@ class _Loader:
             texcoords1=texcoords1,
             colors=colors,
         )
+
+    def _check_bounds(self, index: int, positions: np.ndarray, label: str) -> None:
+        """POSITION's min / max, where given, must be the data's (glTF-Validator's
+        ACCESSOR_MIN_MISMATCH / MAX_MISMATCH): a mismatch means the data is not what was
+        written. Compared after dequantization, with float32 rounding allowed for."""
+        acc = self.doc["accessors"][index]
+        if not len(positions) or not ("min" in acc and "max" in acc):
+            return
+        ctype = acc.get("componentType")
+        divisor = _NORMALIZE_DIVISOR.get(ctype, 1.0) if acc.get("normalized") else 1.0
+        for key, actual in (("min", positions.min(axis=0)), ("max", positions.max(axis=0))):
+            declared = self._vector(acc[key], 3, f"{label} POSITION {key}") / divisor
+            tolerance = 1e-5 * (1.0 + np.abs(declared)) + (1.0 / divisor if divisor != 1 else 0)
+            if np.any(np.abs(declared - actual) > tolerance):
+                raise self._error(f"{label}: POSITION accessor {index} declares {key} "
+                                  f"{list(acc[key])}, the data's is {actual.tolist()}")
 
     def _ignored_attributes(self, attrs: dict[str, Any], label: str) -> None:
         """Attributes neither renderer reads, named with what the image lacks."""
@@ -716,6 +750,10 @@ class _Loader:
         cutoff = float(mat.get("alphaCutoff", 0.5))
         if not math.isfinite(cutoff) or cutoff < 0.0:
             raise self._error(f"{label}: alphaCutoff {cutoff} must be >= 0")
+        if "occlusionTexture" in mat:
+            # by design, not a loss: the path tracer computes occlusion itself (no --strict error)
+            warnings.warn(f"{self.path}: {label}: occlusionTexture not applied (ambient occlusion "
+                          "is what path tracing computes)", stacklevel=4)
         normal_info = mat.get("normalTexture")
         normal_scale = float(normal_info.get("scale", 1.0)) if normal_info else 1.0
         if not math.isfinite(normal_scale):
@@ -804,6 +842,9 @@ class _Loader:
         wrap_s = wrap_t = 10497
         if "sampler" in tex:
             sampler = self._item("samplers", tex["sampler"], f"texture {index}")
+            if sampler.get("magFilter") == 9728:
+                self._warn(f"sampler {tex['sampler']}: magFilter NEAREST ignored; textures are "
+                           "filtered bilinearly (magnified texels look smooth, not blocky)")
             wrap_s = sampler.get("wrapS", 10497)
             wrap_t = sampler.get("wrapT", 10497)
             if wrap_s not in _WRAP_MODES or wrap_t not in _WRAP_MODES:
@@ -819,6 +860,19 @@ class _Loader:
             wrap_s=wrap_s,
             wrap_t=wrap_t,
         )
+
+
+def _strip_or_fan(flat: np.ndarray, mode: int) -> np.ndarray:
+    """TRIANGLE_STRIP (5) or TRIANGLE_FAN (6) indices as a triangle list, glTF's winding: strip
+    triangle i is (i, i+1, i+2) for even i and (i+1, i, i+2) for odd i; fan i is (i+1, i+2, 0)."""
+    n = max(len(flat) - 2, 0)
+    i = np.arange(n)
+    if mode == 5:
+        odd = i % 2 == 1
+        tri = np.stack([np.where(odd, i + 1, i), np.where(odd, i, i + 1), i + 2], axis=1)
+    else:
+        tri = np.stack([i + 1, i + 2, np.zeros_like(i)], axis=1)
+    return flat[tri.reshape(-1)] if n else flat[:0]
 
 
 def _texture_slots(m: Material) -> list[tuple[str, TextureRef]]:
@@ -893,6 +947,8 @@ def _quat_to_matrix(q: np.ndarray, loader: _Loader, node: int) -> np.ndarray:
     norm = float(np.linalg.norm(q))
     if norm < 1e-8:
         raise loader._error(f"node {node}: zero rotation quaternion")
+    if abs(norm - 1.0) > ROTATION_UNIT_TOLERANCE:
+        raise loader._error(f"node {node}: rotation quaternion has length {norm:.6g}, not 1")
     x, y, z, w = q / norm
     return np.array(
         [

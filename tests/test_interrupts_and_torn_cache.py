@@ -149,6 +149,7 @@ def test_an_unwritable_cache_is_a_warning_not_a_failure(tmp_path, monkeypatch, c
     blocker.write_text("")
     monkeypatch.setenv("VPT_CACHE_DIR", str(blocker))
     scene, out = h.valid_scene(tmp_path / "in"), tmp_path / "out"
-    with pytest.warns(UserWarning, match="reference not cached"):
-        assert main(reference_argv(scene, out)) == 0
+    assert main(reference_argv(scene, out)) == 0
+    err = capsys.readouterr().err
+    assert any("warning:" in line and "reference not cached" in line for line in err.splitlines())
     assert (out / "ref.exr").is_file() and blocker.read_text() == ""

@@ -28,7 +28,8 @@ MANIFEST_KEYS = {
     "directional_lights": (bool, type(None)), "tests": list, "description": str,
 }
 COMPONENTS = {5126: (np.float32, 4), 5125: (np.uint32, 4), 5123: (np.uint16, 2),
-              5121: (np.uint8, 1)}
+              5122: (np.int16, 2), 5121: (np.uint8, 1), 5120: (np.int8, 1)}
+NORMALIZE = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
 NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 
 
@@ -108,21 +109,44 @@ def _load_gltf(path: Path) -> tuple[dict[str, Any], list[bytes]]:
     return doc, buffers
 
 
-def _accessor(doc: dict[str, Any], buffers: list[bytes], index: int) -> np.ndarray:
+def _accessor(doc: dict[str, Any], buffers: list[bytes], index: int,
+              dequantize: bool = True) -> np.ndarray:
+    """The accessor's elements with sparse substitutions; normalized integers as floats unless
+    ``dequantize`` is off (min / max are stated in the stored type)."""
     acc = doc["accessors"][index]
-    view = doc["bufferViews"][acc["bufferView"]]
+    raw = _view_rows(doc, buffers, acc, acc["bufferView"], acc.get("byteOffset", 0),
+                     acc["count"], NCOMP[acc["type"]], True, f"accessor {index}")
+    if "sparse" in acc:
+        sp = acc["sparse"]
+        idx = _view_rows(doc, buffers, sp["indices"], sp["indices"]["bufferView"],
+                         sp["indices"].get("byteOffset", 0), sp["count"], 1, False,
+                         f"accessor {index} sparse indices")[:, 0]
+        vals = _view_rows(doc, buffers, acc, sp["values"]["bufferView"],
+                          sp["values"].get("byteOffset", 0), sp["count"], raw.shape[1], False,
+                          f"accessor {index} sparse values")
+        assert (np.diff(idx.astype(np.int64)) > 0).all() and int(idx.max()) < len(raw)
+        raw = raw.copy()
+        raw[idx] = vals
+    if dequantize and acc.get("normalized"):
+        return np.maximum(raw / NORMALIZE[acc["componentType"]], -1.0)
+    return raw
+
+
+def _view_rows(doc: dict[str, Any], buffers: list[bytes], acc: dict[str, Any], view_index: int,
+               offset: int, count: int, ncomp: int, strided: bool, what: str) -> np.ndarray:
+    view = doc["bufferViews"][view_index]
     dtype, size = COMPONENTS[acc["componentType"]]
-    ncomp = NCOMP[acc["type"]]
+    index = what
     elem = size * ncomp
-    stride = view.get("byteStride", elem)
-    start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
-    end = start + (acc["count"] - 1) * stride + elem
+    stride = view.get("byteStride", elem) if strided else elem
+    start = view.get("byteOffset", 0) + offset
+    end = start + (count - 1) * stride + elem
     assert view.get("byteOffset", 0) + view["byteLength"] <= len(buffers[view["buffer"]])
     assert end <= view.get("byteOffset", 0) + view["byteLength"], f"accessor {index} overflows"
     assert start % size == 0, f"accessor {index} misaligned"
     raw = np.frombuffer(buffers[view["buffer"]], np.uint8, end - start, start)
-    rows = np.lib.stride_tricks.as_strided(raw, (acc["count"], elem), (stride, 1))
-    return np.ascontiguousarray(rows).view(dtype).reshape(acc["count"], ncomp)
+    rows = np.lib.stride_tricks.as_strided(raw, (count, elem), (stride, 1))
+    return np.ascontiguousarray(rows).view(dtype).reshape(count, ncomp)
 
 
 GLTFS = sorted(SCENES.glob("*.gltf"))
@@ -133,7 +157,7 @@ def test_gltf_structure(path: Path) -> None:
     doc, buffers = _load_gltf(path)
     assert doc["asset"]["version"] == "2.0"
     nodes = doc["nodes"]
-    roots = doc["scenes"][doc.get("scene", 0)]["nodes"]
+    roots = [r for scene in doc["scenes"] for r in scene["nodes"]]  # every scene's
     children = [c for n in nodes for c in n.get("children", [])]
     assert len(set(children)) == len(children) and not set(children) & set(roots)
     assert sorted(roots + children) == list(range(len(nodes))), "every node reachable once"
@@ -146,8 +170,11 @@ def test_gltf_structure(path: Path) -> None:
         assert light is None or light < len(lights)
         if "rotation" in n:
             assert abs(np.linalg.norm(n["rotation"]) - 1.0) < 1e-6
-    assert sum("camera" in n for n in nodes) == 1, "exactly one camera"
-    for cam in doc["cameras"]:
+    # one camera, or none in a scene that tests the automatic one
+    automatic = "defaults" in json.loads(path.with_suffix(".json").read_text())["tests"]
+    assert sum("camera" in n for n in nodes) == (0 if automatic else 1), \
+        "exactly one camera (none where the scene tests the automatic one)"
+    for cam in doc.get("cameras", []):
         p = cam["perspective"]
         assert cam["type"] == "perspective" and 0 < p["yfov"] < np.pi and p["znear"] > 0
     assert all(light["type"] == "directional" for light in lights)
@@ -169,8 +196,9 @@ def test_gltf_structure(path: Path) -> None:
             attrs = {k: _accessor(doc, buffers, i) for k, i in prim["attributes"].items()}
             n = len(attrs["POSITION"])
             pos_acc = doc["accessors"][prim["attributes"]["POSITION"]]
-            assert np.allclose(attrs["POSITION"].min(0), pos_acc["min"])
-            assert np.allclose(attrs["POSITION"].max(0), pos_acc["max"])
+            stored = _accessor(doc, buffers, prim["attributes"]["POSITION"], dequantize=False)
+            assert np.allclose(stored.min(0), pos_acc["min"])
+            assert np.allclose(stored.max(0), pos_acc["max"])
             assert all(len(a) == n for a in attrs.values())
             idx = _accessor(doc, buffers, prim["indices"])
             assert idx.size % 3 == 0 and int(idx.max()) < n, f"{mesh['name']}: bad indices"
@@ -195,8 +223,12 @@ def test_mesh_frames_follow_gltf(path: Path) -> None:
         for prim in mesh["primitives"]:
             a, tri, e1, e2, ng = _triangle_frames(doc, buffers, prim)
             name = mesh["name"]
+            if "NORMAL" not in a:  # the loader derives smooth normals from the winding
+                continue
             nrm = a["NORMAL"]
-            assert np.allclose(np.linalg.norm(nrm, axis=1), 1.0, atol=1e-5), name
+            nrm_acc = doc["accessors"][prim["attributes"]["NORMAL"]]
+            quantum = 1.0 / NORMALIZE.get(nrm_acc["componentType"], 1e5)  # byte normals round
+            assert np.allclose(np.linalg.norm(nrm, axis=1), 1.0, atol=2 * quantum), name
             assert (np.einsum("ij,ij->i", ng, nrm[tri].sum(axis=1)) > 0).all(), name
             if "TANGENT" not in a:
                 continue

@@ -11,9 +11,14 @@ from functools import cache
 
 import numpy as np
 
-from scenes.model import AlphaMode, EnvMap, Material, Mesh, Scene
+from scenes.model import IDENTITY_UV, AlphaMode, EnvMap, Material, Mesh, Scene
 
-VERTEX_FLOATS = 12  # what pack_vertices writes: position 3, normal 3, uv 2, tangent 4
+# what pack_vertices writes: position 3, normal 3, uv0 2, tangent 4, uv1 2, colour 4
+VERTEX_FLOATS = 18
+# Material texture slots, in host_device.h's TEX_SLOT_* order: (model field, dtype prefix).
+TEXTURE_SLOTS = (("base_color_texture", "base_color"),
+                 ("metallic_roughness_texture", "metallic_roughness"),
+                 ("normal_texture", "normal"), ("emissive_texture", "emissive"))
 LUMINANCE = np.array([0.212671, 0.715160, 0.072169])
 
 MATERIAL_DTYPE = np.dtype(
@@ -30,9 +35,10 @@ MATERIAL_DTYPE = np.dtype(
         ("normal_tex", "<i4"),
         ("emissive_tex", "<i4"),
         ("double_sided", "<u4"),
-        ("pad0", "<u4"),
+        ("texcoord_sets", "<u4"),
         ("pad1", "<u4"),
         ("pad2", "<u4"),
+        *((f"{prefix}_uv_{row}", "<f4", 4) for _, prefix in TEXTURE_SLOTS for row in "uv"),
     ]
 )
 LIGHT_DTYPE = np.dtype([("direction", "<f4", 4), ("irradiance", "<f4", 4)])  # DirectionalLight
@@ -95,11 +101,20 @@ def pack_materials(materials: list[Material]) -> bytes:
         out[i]["normal_tex"] = _tex(m.normal_texture)
         out[i]["emissive_tex"] = _tex(m.emissive_texture)
         out[i]["double_sided"] = int(m.double_sided)
+        sets = 0
+        for slot, (field, prefix) in enumerate(TEXTURE_SLOTS):
+            ref = getattr(m, field)
+            t = ref.transform if ref is not None else IDENTITY_UV
+            out[i][f"{prefix}_uv_u"][:3] = t[:3]
+            out[i][f"{prefix}_uv_v"][:3] = t[3:]
+            if ref is not None and ref.texcoord == 1:
+                sets |= 1 << slot
+        out[i]["texcoord_sets"] = sets
     return out.tobytes()
 
 
 def pack_vertices(mesh: Mesh) -> np.ndarray:
-    """(n, VERTEX_FLOATS) float32: position 3, normal 3, uv 2, tangent 4."""
+    """(n, VERTEX_FLOATS) float32: position 3, normal 3, uv0 2, tangent 4, uv1 2, colour 4."""
     n = len(mesh.positions)
     if device_constants()["VERTEX_FLOATS"] != VERTEX_FLOATS:
         raise LayoutError(f"host_device.h has VERTEX_FLOATS = "
@@ -116,6 +131,9 @@ def pack_vertices(mesh: Mesh) -> np.ndarray:
         out[:, 8:12] = mesh.tangents
     else:
         out[:, 8:12] = (1.0, 0.0, 0.0, 1.0)  # never read: only normal-mapped meshes use them
+    if mesh.texcoords1 is not None:
+        out[:, 12:14] = mesh.texcoords1
+    out[:, 14:18] = mesh.colors if mesh.colors is not None else 1.0
     return out
 
 

@@ -59,10 +59,11 @@ def with_material_extension(tmp_path: Path) -> Path:
     return manifest
 
 
-def test_unsupported_material_extension_warns_naming_it(tmp_path):
+def test_unsupported_material_extension_warns_naming_it(tmp_path, capsys):
     manifest = with_material_extension(tmp_path)
-    with pytest.warns(UserWarning, match="KHR_materials_clearcoat"):
-        assert main(["export", str(manifest), "-o", str(tmp_path / "xml")]) == 0
+    assert main(["export", str(manifest), "-o", str(tmp_path / "xml")]) == 0
+    warned = [line for line in capsys.readouterr().err.splitlines() if "warning:" in line]
+    assert any("KHR_materials_clearcoat" in line for line in warned)  # one line each
 
 
 def test_unsupported_material_extension_is_an_error_with_strict(tmp_path, capsys):

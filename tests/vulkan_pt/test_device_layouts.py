@@ -93,7 +93,7 @@ def test_a_drifted_dtype_fails_loudly(monkeypatch):
                         "formats": [gpu_scene.MATERIAL_DTYPE.fields[n][0] for n in names],
                         "offsets": [gpu_scene.MATERIAL_DTYPE.fields[n][1] + (n == "roughness") * 4
                                     for n in names],
-                        "itemsize": 80})
+                        "itemsize": gpu_scene.MATERIAL_DTYPE.itemsize})
     monkeypatch.setattr(gpu_scene, "MATERIAL_DTYPE", shifted)
     with pytest.raises(gpu_scene.LayoutError, match="Material"):
         gpu_scene.pack_materials([Material()])

@@ -11,11 +11,13 @@ static_assert(sizeof(d::PushConstants) == 32 && offsetof(d::PushConstants, max_c
 static_assert(sizeof(d::Globals) == 160 && offsetof(d::Globals, inv_proj) == 64 &&
               offsetof(d::Globals, env_params) == 128 && offsetof(d::Globals, counts) == 144);
 static_assert(sizeof(d::DirectionalLight) == 32 && offsetof(d::DirectionalLight, irradiance) == 16);
-static_assert(sizeof(d::Material) == 80 && offsetof(d::Material, emissive) == 16 &&
+static_assert(sizeof(d::Material) == 208 && offsetof(d::Material, emissive) == 16 &&
               offsetof(d::Material, metallic) == 28 && offsetof(d::Material, roughness) == 32 &&
               offsetof(d::Material, alpha_mode) == 44 &&
               offsetof(d::Material, base_color_tex) == 48 &&
-              offsetof(d::Material, double_sided) == 64);
+              offsetof(d::Material, double_sided) == 64 &&
+              offsetof(d::Material, base_color_uv_u) == 80 &&
+              offsetof(d::Material, emissive_uv_v) == 192);
 static_assert(sizeof(d::InstanceInfo) == 16);
 static_assert(sizeof(d::GeometryInfo) == 32 && offsetof(d::GeometryInfo, indices) == 8 &&
               offsetof(d::GeometryInfo, material) == 16 &&
@@ -49,7 +51,12 @@ std::map<std::string, StructLayout> device_layouts() {
          VPT_FIELD(Material, alpha_mode), VPT_FIELD(Material, base_color_tex),
          VPT_FIELD(Material, metallic_roughness_tex), VPT_FIELD(Material, normal_tex),
          VPT_FIELD(Material, emissive_tex), VPT_FIELD(Material, double_sided),
-         VPT_FIELD(Material, pad0), VPT_FIELD(Material, pad1), VPT_FIELD(Material, pad2)}}},
+         VPT_FIELD(Material, texcoord_sets), VPT_FIELD(Material, pad1),
+         VPT_FIELD(Material, pad2), VPT_FIELD(Material, base_color_uv_u),
+         VPT_FIELD(Material, base_color_uv_v), VPT_FIELD(Material, metallic_roughness_uv_u),
+         VPT_FIELD(Material, metallic_roughness_uv_v), VPT_FIELD(Material, normal_uv_u),
+         VPT_FIELD(Material, normal_uv_v), VPT_FIELD(Material, emissive_uv_u),
+         VPT_FIELD(Material, emissive_uv_v)}}},
       {"InstanceInfo",
        {sizeof(d::InstanceInfo),
         {VPT_FIELD(InstanceInfo, geometry), VPT_FIELD(InstanceInfo, pad0),

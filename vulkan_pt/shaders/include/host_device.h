@@ -31,8 +31,15 @@ struct alignas(16) mat4 {  // column-major, as GLSL
 #define VPT_CONST const
 #endif
 
-// Vertex layout: 12 floats (position 3, normal 3, uv 2, tangent 4), read through GeometryInfo.
-VPT_CONST uint VERTEX_FLOATS = 12u;
+// Vertex layout: 18 floats (position 3, normal 3, uv0 2, tangent 4, uv1 2, colour 4), read
+// through GeometryInfo. A mesh without COLOR_0 carries (1, 1, 1, 1): multiplying by it is exact.
+VPT_CONST uint VERTEX_FLOATS = 18u;
+
+// Material texture slots: bit (1 << slot) of Material.texcoord_sets selects TEXCOORD_1.
+VPT_CONST uint TEX_SLOT_BASE_COLOR = 0u;
+VPT_CONST uint TEX_SLOT_METALLIC_ROUGHNESS = 1u;
+VPT_CONST uint TEX_SLOT_NORMAL = 2u;
+VPT_CONST uint TEX_SLOT_EMISSIVE = 3u;
 
 // Material.alpha_mode (glTF alphaMode).
 VPT_CONST uint ALPHA_MODE_OPAQUE = 0u;
@@ -78,9 +85,19 @@ struct Material {
   int normal_tex;
   int emissive_tex;
   uint double_sided;
-  uint pad0;
+  uint texcoord_sets;  // bit (1 << TEX_SLOT_*): that texture reads TEXCOORD_1
   uint pad1;
   uint pad2;
+  // KHR_texture_transform per slot, rows of a 2x3 affine map: uv' = (dot(u.xyz, (uv, 1)),
+  // dot(v.xyz, (uv, 1))); identity (1, 0, 0), (0, 1, 0) is exact.
+  vec4 base_color_uv_u;
+  vec4 base_color_uv_v;
+  vec4 metallic_roughness_uv_u;
+  vec4 metallic_roughness_uv_v;
+  vec4 normal_uv_u;
+  vec4 normal_uv_v;
+  vec4 emissive_uv_u;
+  vec4 emissive_uv_v;
 };
 
 struct InstanceInfo {  // indexed by the TLAS instance's custom index

@@ -14,6 +14,8 @@ struct Vertex {
   vec3 normal;
   vec2 uv;
   vec4 tangent;
+  vec2 uv1;    // TEXCOORD_1
+  vec4 color;  // COLOR_0 (1, 1, 1, 1 without it)
 };
 
 Vertex fetch_vertex(FloatBuffer vb, uint i) {
@@ -23,6 +25,8 @@ Vertex fetch_vertex(FloatBuffer vb, uint i) {
   v.normal = vec3(vb.v[o + 3u], vb.v[o + 4u], vb.v[o + 5u]);
   v.uv = vec2(vb.v[o + 6u], vb.v[o + 7u]);
   v.tangent = vec4(vb.v[o + 8u], vb.v[o + 9u], vb.v[o + 10u], vb.v[o + 11u]);
+  v.uv1 = vec2(vb.v[o + 12u], vb.v[o + 13u]);
+  v.color = vec4(vb.v[o + 14u], vb.v[o + 15u], vb.v[o + 16u], vb.v[o + 17u]);
   return v;
 }
 
@@ -45,19 +49,56 @@ Triangle fetch_triangle(uint instance_custom_index, uint primitive) {
 
 vec2 interpolate_uv(Triangle t, vec3 b) { return b.x * t.v0.uv + b.y * t.v1.uv + b.z * t.v2.uv; }
 
+vec2 interpolate_uv1(Triangle t, vec3 b) {
+  return b.x * t.v0.uv1 + b.y * t.v1.uv1 + b.z * t.v2.uv1;
+}
+
+// A triangle of one colour (every mesh without COLOR_0) gets that colour exactly: the weights
+// need not sum to 1 in float32, and white must multiply as exactly 1.
+vec4 interpolate_color(Triangle t, vec3 b) {
+  if (t.v0.color == t.v1.color && t.v0.color == t.v2.color) return t.v0.color;
+  return b.x * t.v0.color + b.y * t.v1.color + b.z * t.v2.color;
+}
+
+// Both texture coordinate sets of a hit point; each texture slot picks one and transforms it.
+struct SurfaceUV {
+  vec2 uv0;
+  vec2 uv1;
+};
+
+SurfaceUV surface_uv(Triangle t, vec3 b) {
+  SurfaceUV s;
+  s.uv0 = interpolate_uv(t, b);
+  s.uv1 = interpolate_uv1(t, b);
+  return s;
+}
+
+// The texture coordinate of one slot: its set (texcoord_sets bit), then KHR_texture_transform.
+vec2 slot_uv(Material m, uint slot, SurfaceUV s, vec4 row_u, vec4 row_v) {
+  vec3 h = vec3(((m.texcoord_sets >> slot) & 1u) != 0u ? s.uv1 : s.uv0, 1.0);
+  return vec2(dot(row_u.xyz, h), dot(row_v.xyz, h));
+}
+
 vec4 sample_texture(int index, vec2 uv) {
   return textureLod(TEXTURE(index), uv, 0.0);  // LOD 0, as Mitsuba
 }
 
-float material_alpha(Material m, vec2 uv) {
-  float a = m.base_color.a;
-  if (HAS_TEXTURES && m.base_color_tex >= 0) a *= sample_texture(m.base_color_tex, uv).a;
+vec2 base_color_uv(Material m, SurfaceUV s) {
+  return slot_uv(m, TEX_SLOT_BASE_COLOR, s, m.base_color_uv_u, m.base_color_uv_v);
+}
+
+// alpha = base colour factor x texture x COLOR_0 (all linear).
+float material_alpha(Material m, SurfaceUV uv, float vertex_alpha) {
+  float a = m.base_color.a * vertex_alpha;
+  if (HAS_TEXTURES && m.base_color_tex >= 0) {
+    a *= sample_texture(m.base_color_tex, base_color_uv(m, uv)).a;
+  }
   return a;
 }
 
 // glTF alpha: MASK keeps alpha >= cutoff; BLEND keeps the surface with probability alpha.
-bool alpha_passes(Material m, vec2 uv, float u) {
-  float a = material_alpha(m, uv);
+bool alpha_passes(Material m, Triangle t, vec3 b, float u) {
+  float a = material_alpha(m, surface_uv(t, b), interpolate_color(t, b).a);
   if (m.alpha_mode == ALPHA_MODE_MASK) return a >= m.alpha_cutoff;
   if (m.alpha_mode == ALPHA_MODE_BLEND) return u < a;
   return true;
@@ -93,6 +134,7 @@ struct Surface {
   vec3 ng;        // geometric normal, facing the incoming ray when the side is shaded
   vec3 ns;        // shading normal after ensure_normal_consistency
   vec2 uv;
+  vec4 color;     // interpolated COLOR_0
   bool front;     // the ray arrived on the front (counter-clockwise) side
   Material material;
   vec3 base_color;
@@ -116,6 +158,8 @@ Surface make_surface(Triangle t, vec3 bary, mat4x3 object_to_world, mat4x3 world
   vec3 n_obj = bary.x * t.v0.normal + bary.y * t.v1.normal + bary.z * t.v2.normal;
   vec3 n = normalize(normal_matrix * n_obj);
   s.uv = interpolate_uv(t, bary);
+  SurfaceUV uvs = surface_uv(t, bary);
+  s.color = interpolate_color(t, bary);
   vec3 v = -ray_dir;
   s.front = dot(v, s.ng) > 0.0;
   // Double-sided back faces negate the front's (normal-mapped) shading normal, as Mitsuba's
@@ -124,18 +168,23 @@ Surface make_surface(Triangle t, vec3 bary, mat4x3 object_to_world, mat4x3 world
   s.ng *= side;
 
   Material m = s.material;
-  s.base_color = m.base_color.rgb;
+  s.base_color = m.base_color.rgb * s.color.rgb;  // COLOR_0 multiplies the base colour
   s.metallic = m.metallic;
   s.roughness = m.roughness;
   s.emission = m.emissive;
   if (HAS_TEXTURES) {
-    if (m.base_color_tex >= 0) s.base_color *= sample_texture(m.base_color_tex, s.uv).rgb;
+    vec2 uv_base = base_color_uv(m, uvs);
+    vec2 uv_mr = slot_uv(m, TEX_SLOT_METALLIC_ROUGHNESS, uvs, m.metallic_roughness_uv_u,
+                         m.metallic_roughness_uv_v);
+    vec2 uv_emit = slot_uv(m, TEX_SLOT_EMISSIVE, uvs, m.emissive_uv_u, m.emissive_uv_v);
+    vec2 uv_normal = slot_uv(m, TEX_SLOT_NORMAL, uvs, m.normal_uv_u, m.normal_uv_v);
+    if (m.base_color_tex >= 0) s.base_color *= sample_texture(m.base_color_tex, uv_base).rgb;
     if (m.metallic_roughness_tex >= 0) {
-      vec4 mr = sample_texture(m.metallic_roughness_tex, s.uv);
+      vec4 mr = sample_texture(m.metallic_roughness_tex, uv_mr);
       s.roughness *= mr.g;
       s.metallic *= mr.b;
     }
-    if (m.emissive_tex >= 0) s.emission *= sample_texture(m.emissive_tex, s.uv).rgb;
+    if (m.emissive_tex >= 0) s.emission *= sample_texture(m.emissive_tex, uv_emit).rgb;
     if (m.normal_tex >= 0) {
       vec4 t4 = bary.x * t.v0.tangent + bary.y * t.v1.tangent + bary.z * t.v2.tangent;
       vec3 tw = mat3(object_to_world) * t4.xyz;
@@ -147,7 +196,7 @@ Surface make_surface(Triangle t, vec3 bary, mat4x3 object_to_world, mat4x3 world
         float det = determinant(mat3(object_to_world));
         float sign_w = (t4.w < 0.0 ? -1.0 : 1.0) * (det < 0.0 ? -1.0 : 1.0);
         vec3 bw = sign_w * cross(n, tw);
-        vec3 ts = sample_texture(m.normal_tex, s.uv).xyz * 2.0 - 1.0;
+        vec3 ts = sample_texture(m.normal_tex, uv_normal).xyz * 2.0 - 1.0;
         ts.xy *= m.normal_scale;
         n = normalize(tw * ts.x + bw * ts.y + n * ts.z);
       }
