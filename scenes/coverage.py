@@ -24,7 +24,7 @@ import numpy as np
 
 from scenes import load_scene
 from scenes.manifest import Manifest
-from scenes.model import AlphaMode, Material, Scene
+from scenes.model import IDENTITY_UV, AlphaMode, Material, Scene, TextureRef
 from scenes.probe import Probe, probe
 
 DEFAULT_BOUNCES = 8  # the manifest schema's default max_bounces
@@ -186,6 +186,20 @@ _PCG_GAP = ("vpt validate renders with the Sobol sampler only: neither ValidateO
             "manifest schema names a sampler (USE_PCG=1 is rendered by "
             "tests/vulkan_pt/test_render_smoke.py, not compared with Mitsuba)")
 
+def _seen_texture_refs(f: SceneFacts) -> list[TextureRef]:
+    refs = []
+    for m in f.seen_materials():
+        for ref in (m.base_color_texture, m.metallic_roughness_texture, m.normal_texture,
+                    m.emissive_texture):
+            if ref is not None:
+                refs.append(ref)
+    return refs
+
+
+def _vertex_colours(f: SceneFacts) -> bool:
+    return any(f.scene.meshes[f.scene.instances[i].mesh].colors is not None for i in f.seen())
+
+
 FEATURES: list[Feature] = [
     *(_spec(c, v) if (c, v) != ("USE_PCG", True) else
       Feature("spec USE_PCG=1", "specialization constant USE_PCG compiled as true",
@@ -236,6 +250,19 @@ FEATURES: list[Feature] = [
             lambda f: f.scene.env is not None and f.scene.env.rotation_y_deg != 0.0),
     Feature("env scaled", "env_scale != 1",
             lambda f: f.scene.env is not None and f.scene.env.scale != 1.0),
+    Feature("vertex colour", "a mesh with COLOR_0, hit", _vertex_colours),
+    Feature("TEXCOORD_1", "a texture read through texCoord 1, on a surface hit",
+            lambda f: any(r.texcoord == 1 for r in _seen_texture_refs(f))),
+    Feature("texture transform", "a KHR_texture_transform that is not the identity, hit",
+            lambda f: any(r.transform != IDENTITY_UV for r in _seen_texture_refs(f)),
+            ("ext:KHR_texture_transform",)),
+    Feature("quantized attributes", "KHR_mesh_quantization attributes in the file",
+            lambda f: "KHR_mesh_quantization" in f.gltf.get("extensionsUsed", []),
+            ("ext:KHR_mesh_quantization",)),
+    Feature("sparse accessor", "an accessor with sparse substitutions",
+            lambda f: any("sparse" in a for a in f.gltf.get("accessors", []))),
+    Feature("no camera in the file", "framed by --camera auto",
+            lambda f: not f.gltf.get("cameras")),
 ]
 
 
