@@ -1,6 +1,6 @@
 # The two commands of the README:
-#   make run   - set up everything that is missing, then the main job (today: render the default
-#                scene; later: both renderers, validation and the HTML report)
+#   make run   - set up everything that is missing, then the main job: render the default scene,
+#                validate the quick scene set against Mitsuba and write the HTML report
 #   make test  - set up everything that is missing, then the test suite
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -26,6 +26,8 @@ build: setup $(STAMP)
 
 run: build
 	$(VENV)/bin/vpt render scenes/default.json -o out/default.exr --stats-json out/default.json
+	$(VENV)/bin/vpt report --quick -o reports/out
+	@echo "make run: report at $(CURDIR)/reports/out/index.html"
 
 test: build
 	$(VENV)/bin/ruff check .

@@ -12,7 +12,17 @@ import sys
 from collections.abc import Callable
 from typing import NoReturn
 
-from oracle.cli import bench, calibrate, chi2, converge, mitsuba, mutants, render, validate
+from oracle.cli import (
+    bench,
+    calibrate,
+    chi2,
+    converge,
+    mitsuba,
+    mutants,
+    render,
+    report,
+    validate,
+)
 from oracle.cli.common import (
     EXIT_BAD_INPUT,
     EXIT_CANNOT_RUN,
@@ -22,7 +32,7 @@ from oracle.cli.common import (
 from scenes.errors import InputError
 from vulkan_pt.errors import DeviceError
 
-COMMANDS = (render, bench, chi2, mitsuba, validate, calibrate, mutants, converge)
+COMMANDS = (render, bench, chi2, mitsuba, validate, calibrate, mutants, converge, report)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):

@@ -1,0 +1,201 @@
+"""`vpt report` and `vpt converge` at --quick size on the default scene: the pages are built from
+the files alone (every number on them matches the JSON it names), embed everything (no URL
+leaves a page, checked statically and by Chromium's Content-Security-Policy reports), every
+image decodes, a screenshot is not blank; the convergence figures show the biases they must
+(the firefly clamp, OIDN); a report on a mutant shader directory shows the scene failing."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import re
+import shutil
+import subprocess
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from oracle.cli.main import main
+from oracle.report.data import resolve
+from oracle.report.html import fmt
+from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
+from vulkan_pt.harness.mutations import mutated_shader_dir
+
+SCENES = Path(__file__).resolve().parents[1] / "scenes"
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory) -> Path:
+    """One quick report of the default scene, every step but the (slow) defect catalogue."""
+    out = tmp_path_factory.mktemp("report")
+    cache = tmp_path_factory.mktemp("reference-cache")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("VPT_CACHE_DIR", str(cache))
+    try:
+        code = main(["report", str(SCENES / "default.json"), "--quick", "-o", str(out)])
+    finally:
+        mp.undo()
+    assert code == 0
+    return out
+
+
+class _Collect(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.numbers: list[tuple[dict[str, str], str]] = []
+        self.urls: list[tuple[str, str, str]] = []  # (tag, attribute, value)
+        self._open: dict[str, str] | None = None
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = {k: v or "" for k, v in attrs}
+        for key in ("src", "href", "xlink:href", "action", "poster", "data"):
+            if key in a:
+                self.urls.append((tag, key, a[key]))
+        if "data-src" in a:
+            self._open = a
+
+    def handle_data(self, data: str) -> None:
+        if self._open is not None:
+            self.numbers.append((self._open, data))
+            self._open = None
+
+
+def _parse(page: Path) -> _Collect:
+    c = _Collect()
+    c.feed(page.read_text())
+    return c
+
+
+def _pages(report: Path) -> list[Path]:
+    return [report / "index.html", *sorted(p for p in report.glob("*.html")
+                                           if p.name != "index.html")]
+
+
+def test_every_number_on_the_pages_matches_its_json(report):
+    checked = 0
+    for page in _pages(report):
+        for attrs, shown in _parse(page).numbers:
+            value = resolve(report, attrs["data-src"])
+            assert repr(value) == attrs["data-value"], (page.name, attrs)
+            scale = float(attrs["data-scale"])
+            expected = fmt(value * scale if scale != 1.0 else value, attrs["data-format"])
+            assert shown.startswith(expected), (page.name, attrs["data-src"], shown, expected)
+            checked += 1
+    assert checked > 100  # the verdict, slopes, floors, calibration, chi2 and provenance
+
+
+def test_verdict_on_the_page_is_the_validate_json(report):
+    v = json.loads((report / "validate.json").read_text())["scenes"][0]
+    html = (report / "default.html").read_text()
+    assert ('data-src="validate.json#/scenes/0/verdict/p_value" '
+            f'data-value="{v["verdict"]["p_value"]!r}"') in html
+    assert ("PASS" if v["passed"] else "FAIL") in html.split("</h1>")[0]
+
+
+def test_pages_reference_nothing_outside_themselves(report):
+    names = {p.name for p in _pages(report)}
+    for page in _pages(report):
+        text = page.read_text()
+        for tag, key, value in _parse(page).urls:
+            ok = value.startswith("data:") if key == "src" else value in names
+            assert ok, (page.name, tag, key, value[:80])
+        assert not re.search(r"(?i)\b(https?|ftp|wss?):", text), page.name
+        assert not re.search(r"url\((?!#)", text), page.name  # CSS url() only to ids
+        assert "@import" not in text
+
+
+def test_every_embedded_image_decodes(report):
+    for page in _pages(report):
+        uris = [v for tag, key, v in _parse(page).urls if tag == "img" and key == "src"]
+        for uri in uris:
+            head, _, payload = uri.partition(",")
+            assert head == "data:image/png;base64", head
+            with Image.open(io.BytesIO(base64.b64decode(payload, validate=True))) as im:
+                im.load()  # the whole stream, not just the header
+                assert im.size[0] > 0 and im.size[1] > 0
+        assert page.name == "index.html" or len(uris) >= 10
+
+
+def test_converge_json_shows_the_biases_it_must(report):
+    c = json.loads((report / "converge" / "converge.json").read_text())["scenes"][0]
+    raw, den = c["curves"]["vulkan"], c["curves"]["vulkan_denoised"]
+    assert [p["spp"] for p in raw["points"]] == [1, 2, 4, 8, 16, 32]
+    assert raw["fit_relmse_time"]["slope"] < 0 and raw["fit_relmse_spp"]["slope"] < 0
+    # OIDN smooths, so its floor is positive; a clamp at 0.5 on a sunlit scene loses energy.
+    assert den["bias_floor"]["rel_bias2_ci"][0] > 0
+    clamp = {p["threshold"]: p for p in c["clamp"]}
+    assert clamp[0.5]["rel_bias_ci"][1] < 0 and clamp[0.0]["rel_bias_ci"][0] < 0
+    assert clamp[0.5]["rel_bias"] < clamp[32.0]["rel_bias"]
+    for et in c["equal_time"]:
+        assert et["mitsuba"]["spp"] >= 1
+        assert (report / "converge" / et["vulkan"]["file"]).is_file()
+    assert set(c["one_time"]) == {"vulkan", "mitsuba", "oidn"}
+
+
+def test_a_second_run_reuses_the_files(report, capsys):
+    code = main(["report", str(SCENES / "default.json"), "--quick", "-o", str(report)])
+    out = capsys.readouterr().out
+    assert code == 0 and out.count("is up to date") == 4
+
+
+def _chromium(*args: str, tmp: Path) -> subprocess.CompletedProcess:
+    profile = tmp / f"profile-{len(list(tmp.glob('profile-*')))}"
+    profile.mkdir()
+    return subprocess.run(
+        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+         "--no-first-run", "--disable-background-networking", "--disable-component-update",
+         "--disable-sync", f"--user-data-dir={profile}", *args],
+        capture_output=True, text=True, timeout=120, check=False)
+
+
+@needs_chromium
+def test_pages_open_in_chromium_images_decode_and_no_request_leaves(report, tmp_path):
+    for page in _pages(report):
+        r = _chromium("--virtual-time-budget=5000", "--dump-dom", page.as_uri(), tmp=tmp_path)
+        body = re.search(r"<body([^>]*)>", r.stdout)
+        assert body, (page.name, r.stderr[-500:])
+        attrs = dict(re.findall(r'data-([a-z-]+)="([^"]*)"', body.group(1)))
+        assert attrs.get("ready") == "1", (page.name, attrs)
+        assert attrs["violations"] == "0", (page.name, attrs.get("blocked"))
+        assert attrs["images"] == attrs["images-decoded"], (page.name, attrs)
+        if page.name != "index.html":
+            assert int(attrs["images"]) >= 10  # previews, error and FLIP maps, z and q maps
+
+
+@needs_chromium
+def test_screenshot_of_a_scene_page_is_not_blank(report, tmp_path):
+    shot = tmp_path / "shot.png"
+    _chromium(f"--screenshot={shot}", "--window-size=1200,1800",
+              (report / "default.html").as_uri(), tmp=tmp_path)
+    pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=np.float64)
+    assert pixels.shape[:2] == (1800, 1200)
+    assert pixels.std() > 20 and len(np.unique(pixels.reshape(-1, 3), axis=0)) > 500
+
+
+def test_report_on_a_mutant_shader_directory_shows_the_scene_failing(tmp_path, monkeypatch):
+    monkeypatch.setenv("VPT_CACHE_DIR", str(tmp_path / "cache"))
+    mutant = next(m for m in IMAGE_MUTATIONS if m.name == "roughness_from_blue")
+    with mutated_shader_dir(mutant) as shader_dir:
+        code = main(["report", str(SCENES / "default.json"), "--quick", "--steps", "validate",
+                     "--shader-dir", str(shader_dir), "-o", str(tmp_path / "out")])
+    assert code == 0
+    v = json.loads((tmp_path / "out" / "validate.json").read_text())
+    assert not v["scenes"][0]["passed"]
+    index = (tmp_path / "out" / "index.html").read_text()
+    row = next(r for r in index.split("<tr>") if 'href="default.html"' in r)
+    assert "badge fail" in row and "badge pass" not in row
+    page = (tmp_path / "out" / "default.html").read_text()
+    assert '<span class="badge fail">FAIL</span>' in page.split("</h1>")[0]
+
+
+@pytest.mark.parametrize("command", ["report", "converge"])
+def test_help(command, capsys):
+    with pytest.raises(SystemExit) as e:
+        main([command, "--help"])
+    assert e.value.code == 0 and "--quick" in capsys.readouterr().out
