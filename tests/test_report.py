@@ -199,3 +199,19 @@ def test_help(command, capsys):
     with pytest.raises(SystemExit) as e:
         main([command, "--help"])
     assert e.value.code == 0 and "--quick" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("command", ["report", "converge"])
+def test_a_broken_scene_is_one_line_and_nothing_written(command, tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"name": "bad", "gltf": "missing.gltf"}')
+    out = tmp_path / "out"
+    assert main([command, str(bad), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "missing.gltf" in err
+    assert not out.exists()
+
+
+def test_an_unknown_step_is_bad_input(tmp_path, capsys):
+    assert main(["report", "--steps", "validate,render", "-o", str(tmp_path / "o")]) == 2
+    assert "render" in capsys.readouterr().err

@@ -16,7 +16,7 @@ from tqdm import tqdm
 
 from oracle.cli.common import require, write_json
 from oracle.cli.output_paths import check_output_folder
-from oracle.verdicts.convergence import ConvergeConfig, converge_scene
+from oracle.verdicts.convergence import ConvergeConfig, converge_scene, scene_settings
 from oracle.verdicts.validate import corpus
 from scenes.errors import InputError
 
@@ -61,6 +61,8 @@ def run(args: argparse.Namespace) -> int:
                "use_cache": not args.no_cache}
     config = ConvergeConfig.quick(**options) if args.quick else ConvergeConfig(**options)
     paths = list(args.scenes) or corpus()
+    for path in paths:  # a broken scene is exit 2 before the device opens or anything is written
+        scene_settings(path, config)
     context = open_context(args.device)
     args.output.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()

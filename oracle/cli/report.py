@@ -20,6 +20,7 @@ from oracle.cli.common import write_json
 from oracle.cli.output_paths import check_output_folder
 from oracle.report import data as files
 from oracle.verdicts.validate import SCENES_DIR, corpus
+from scenes import load_scene
 from scenes.errors import InputError
 
 QUICK_SCENES = ("default", "cornell")  # `make run` and CI: two scenes at CI size
@@ -120,6 +121,7 @@ def run(args: argparse.Namespace) -> int:
     for path in scenes:
         if not path.is_file():
             raise InputError(path, "scene file not found")
+        load_scene(path)  # a broken scene is exit 2 before any step runs or anything is written
     if args.shader_dir is not None and not args.shader_dir.is_dir():
         raise InputError(args.shader_dir, "--shader-dir is not a folder")
     check_output_folder(args.output, "--output")
