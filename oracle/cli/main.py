@@ -13,7 +13,18 @@ import warnings
 from collections.abc import Callable
 from typing import NoReturn
 
-from oracle.cli import bench, calibrate, chi2, coverage, mitsuba, mutants, render, validate
+from oracle.cli import (
+    bench,
+    calibrate,
+    chi2,
+    converge,
+    coverage,
+    mitsuba,
+    mutants,
+    render,
+    report,
+    validate,
+)
 from oracle.cli.common import (
     EXIT_BAD_INPUT,
     EXIT_CANNOT_RUN,
@@ -23,7 +34,8 @@ from oracle.cli.common import (
 from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError
 
-COMMANDS = (render, bench, chi2, mitsuba, validate, calibrate, mutants, coverage)
+COMMANDS = (render, bench, chi2, mitsuba, validate, calibrate, mutants, coverage, converge,
+            report)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):
