@@ -80,6 +80,8 @@ SCENE_COMMANDS: dict[str, Argv] = {
     "validate": lambda scene, out: [
         "validate", str(scene), "--json", str(out / "v.json"), "--junit", str(out / "v.xml"),
     ],
+    "converge": lambda scene, out: ["converge", str(scene), "--quick", "-o", str(out / "conv")],
+    "report": lambda scene, out: ["report", str(scene), "--quick", "-o", str(out / "report")],
 }
 ENV_COMMANDS = ("render", "export", "reference")  # the commands with --env
 
@@ -618,7 +620,7 @@ def test_hostile_input_is_one_clean_line(row: Row, ws: Workspace, capsys) -> Non
 def test_the_table_covers_every_command_and_is_large() -> None:
     commands = {r.argv(Path("in/scene.gltf"), Path("out"))[0] for r in ROWS}
     assert commands == {"render", "reference", "export", "chi2", "bench", "validate",
-                        "calibrate", "mutants"}
+                        "calibrate", "mutants", "converge", "report"}
     assert len(SCENE_CASES) + len(ENV_CASES) + len(OPTION_ROWS) >= 40
     assert len({r.id for r in ROWS}) == len(ROWS)
 
