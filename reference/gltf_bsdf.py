@@ -32,7 +32,7 @@ before the bitmap's own filtering and wrap mode.
 
 from __future__ import annotations
 
-from reference.mitsuba_env import init_mitsuba
+from reference.mitsuba_env import init_mitsuba, register_plugin
 
 init_mitsuba()  # mi.BSDF exists only once a variant is set; the class binds to that variant
 
@@ -341,14 +341,6 @@ class GltfPbrBSDF(mi.BSDF):
         )
 
 
-_registered_variant: str | None = None
-
-
 def register() -> None:
     """Register "gltf_pbr" for the current variant (plugins are per variant; call after init)."""
-    global _registered_variant
-    variant = mi.variant()
-    if _registered_variant == variant:
-        return
-    mi.register_bsdf(PLUGIN_NAME, lambda props: GltfPbrBSDF(props))
-    _registered_variant = variant
+    register_plugin("bsdf", PLUGIN_NAME, GltfPbrBSDF)

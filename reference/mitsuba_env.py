@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import os
 import warnings
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 # Mitsuba 3.9's LLVM backend crashes with LLVM < 19; this is the one that works on our machines.
 LIBLLVM_19 = Path("/usr/lib/x86_64-linux-gnu/libLLVM-19.so")
@@ -38,3 +40,18 @@ def init_mitsuba(prefer: str = "llvm_ad_rgb") -> str:
         )
         mi.set_variant(FALLBACK_VARIANT)
     return mi.variant()
+
+
+_registered: set[tuple[str, str]] = set()
+
+
+def register_plugin(kind: str, name: str, factory: Callable[[Any], Any]) -> None:
+    """Register a Python plugin (``kind`` "bsdf" or "emitter") for the current variant, once:
+    Mitsuba keeps plugins per variant."""
+    import mitsuba as mi
+
+    key = (name, mi.variant())
+    if key in _registered:
+        return
+    getattr(mi, f"register_{kind}")(name, factory)
+    _registered.add(key)

@@ -21,7 +21,7 @@ Properties: ``radiance``, an ``rgb`` value (unbounded) or any texture (a raw bit
 
 from __future__ import annotations
 
-from reference.mitsuba_env import init_mitsuba
+from reference.mitsuba_env import init_mitsuba, register_plugin
 
 init_mitsuba()  # mi.Emitter exists only once a variant is set; the class binds to that variant
 
@@ -114,14 +114,6 @@ class TwoSidedAreaEmitter(mi.Emitter):
         return f"TwoSidedAreaEmitter[radiance = {self.radiance}]"
 
 
-_registered_variant: str | None = None
-
-
 def register() -> None:
     """Register "two_sided_area" for the current variant (plugins are per variant)."""
-    global _registered_variant
-    variant = mi.variant()
-    if _registered_variant == variant:
-        return
-    mi.register_emitter(PLUGIN_NAME, lambda props: TwoSidedAreaEmitter(props))
-    _registered_variant = variant
+    register_plugin("emitter", PLUGIN_NAME, TwoSidedAreaEmitter)
