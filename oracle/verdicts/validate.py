@@ -22,7 +22,7 @@ from oracle.stats.image_test import ImageVerdict, compare_images, pilot_weights
 from oracle.stats.replicates import ReplicateResult
 from scenes import load_scene
 from scenes.errors import InputError
-from scenes.manifest import Manifest, ValidateBudget
+from scenes.manifest import Manifest, ValidateBudget, load_manifest
 from scenes.model import Scene
 from scenes.settings import RenderSettings
 
@@ -77,14 +77,13 @@ class SceneReport:
             "mitsuba": self.mitsuba.summary(),
             "settings": self.settings,
             "seconds": self.seconds,
+            "mitsuba_cache_hit": bool(self.mitsuba.info.get("cache_hit")),
             "shader_invalid": self.shader_invalid,
         }
 
 
 def corpus(scenes_dir: Path = SCENES_DIR) -> list[Path]:
     """The CI corpus: every manifest whose `tests` names `validate`."""
-    from scenes.manifest import load_manifest
-
     return [p for p in sorted(scenes_dir.glob("*.json")) if "validate" in load_manifest(p).tests]
 
 
@@ -221,8 +220,7 @@ def validate_scene(path: Path, alpha: float, opts: ValidateOptions, context: Any
                   "replicates": budget.replicates,
                   "reference_replicates": budget.reference_replicates},
         seconds={"vulkan": t_vulkan, "mitsuba": t_mitsuba, "statistics": t_stats,
-                 "pilots": plan.pilot_seconds,
-                 "mitsuba_cache_hit": float(bool(mitsuba.info.get("cache_hit")))},
+                 "pilots": plan.pilot_seconds},
         shader_invalid=shader_invalid,
         failures=failures,
     )
