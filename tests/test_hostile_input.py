@@ -456,6 +456,20 @@ OPTION_ROWS = [
         _file_in_place_of_folder, "--json", "under the file"),
     Row("chi2:--dump-dir-is-a-file", lambda _, out: ["chi2", "--dump-dir", str(out / "blocker")],
         _file_in_place_of_folder, "--dump-dir", "exists and is not a folder"),
+    Row("chi2:--keep-tables-unknown",
+        lambda _, out: ["chi2", "--keep-tables", "specular,r=7"], _no_input,
+        "--keep-tables", "no grid point specular,r=7"),
+    # checks (options only, like chi2)
+    Row("checks:--env-samples-0", lambda _, out: ["checks", "--env-samples", "0"], _no_input,
+        "--env-samples 0", "outside"),
+    Row("checks:--env-samples-2^40", lambda _, out: ["checks", "--env-samples", str(2**40)],
+        _no_input, "--env-samples", "outside 10000..67108864", size_attack=True),
+    Row("checks:--shader-dir-missing",
+        lambda _, out: ["checks", "--shader-dir", str(out / "no-shaders")], _no_input,
+        "no-shaders", "--shader-dir is not a folder"),
+    Row("checks:--json-under-a-file",
+        lambda _, out: ["checks", "--json", str(out / "blocker" / "c.json")],
+        _file_in_place_of_folder, "--json", "under the file"),
     # bench
     Row("bench:--size-0", _with("bench", "--size", "0"), h.valid_scene, "--size 0", "outside"),
     Row("bench:--size--256", _with("bench", "--size", "-256"), h.valid_scene, "--size -256",
@@ -619,7 +633,7 @@ def test_hostile_input_is_one_clean_line(row: Row, ws: Workspace, capsys) -> Non
 
 def test_the_table_covers_every_command_and_is_large() -> None:
     commands = {r.argv(Path("in/scene.gltf"), Path("out"))[0] for r in ROWS}
-    assert commands == {"render", "reference", "export", "chi2", "bench", "validate",
+    assert commands == {"render", "reference", "export", "chi2", "checks", "bench", "validate",
                         "calibrate", "mutants", "converge", "report"}
     assert len(SCENE_CASES) + len(ENV_CASES) + len(OPTION_ROWS) >= 40
     assert len({r.id for r in ROWS}) == len(ROWS)

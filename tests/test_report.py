@@ -122,6 +122,28 @@ def test_every_embedded_image_decodes(report):
         assert page.name == "index.html" or len(uris) >= 10
 
 
+def test_index_shows_the_whole_chi2_grid_and_the_kept_tables(report):
+    records = json.loads((report / "chi2.json").read_text())
+    html = (report / "index.html").read_text()
+    assert len(records) == 185
+    grid = html.split("Observed against expected")[0]
+    for i in range(len(records)):  # every point has its cell in the p-value grids
+        assert f'data-src="chi2.json#/{i}/p_value"' in grid, records[i]["key"]
+    kept = [r for r in records if r["dump"]]
+    assert {r["key"] for r in kept} >= {"diffuse,theta=30", "specular,theta=60,r=0.5"}
+    tables = html.split("Observed against expected")[1].split("MIS weights")[0]
+    assert tables.count("<img") == 3 * len(kept)  # observed, expected, residual per point
+
+
+def test_index_shows_the_mis_and_alias_table_checks(report):
+    checks = json.loads((report / "checks.json").read_text())["checks"]
+    html = (report / "index.html").read_text()
+    section = html.split("<h2>MIS weights and environment sampling")[1].split("<h2>")[0]
+    assert {c["name"] for c in checks} >= {"mis_weights_sum", "alias_pmf", "env_chi2_texel"}
+    for i in range(len(checks)):
+        assert f'data-src="checks.json#/checks/{i}/worst"' in section
+
+
 def test_converge_json_shows_the_biases_it_must(report):
     c = json.loads((report / "converge" / "converge.json").read_text())["scenes"][0]
     raw, den = c["curves"]["vulkan"], c["curves"]["vulkan_denoised"]
@@ -141,7 +163,7 @@ def test_converge_json_shows_the_biases_it_must(report):
 def test_a_second_run_reuses_the_files(report, capsys):
     code = main(["report", str(SCENES / "default.json"), "--quick", "-o", str(report)])
     out = capsys.readouterr().out
-    assert code == 0 and out.count("is up to date") == 4
+    assert code == 0 and out.count("is up to date") == 5
 
 
 def _chromium(*args: str, tmp: Path) -> subprocess.CompletedProcess:

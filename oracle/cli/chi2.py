@@ -4,7 +4,7 @@ the same code as tests/vulkan_pt/shader_stats (oracle/shader_checks/chi2_grid.py
 With no filter it runs the whole grid. The Šidák correction always spans the whole grid (185
 points at family level 0.01, unless --alpha), so a filtered run judges its points exactly as
 the full run would. Exit status 1 if any point fails; its observed / expected / difference
-tables go to --dump-dir.
+tables go to --dump-dir (and those of the --keep-tables points, passing or not).
 """
 
 from __future__ import annotations
@@ -47,6 +47,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", type=Path, help="write one record per test point")
     p.add_argument("--dump-dir", type=Path, default=Path("chi2_failures"),
                    help="where failing points' tables go (default ./chi2_failures)")
+    p.add_argument("--keep-tables", nargs="+", default=[], metavar="KEY",
+                   help="also write the tables of these points (keys as printed, e.g. "
+                        "'specular,theta=60,r=0.5'), passing or not")
     p.add_argument("--shader-dir", type=Path, help="shader directory (default: the built-in)")
     p.set_defaults(handler=run)
 
@@ -86,8 +89,11 @@ def run(args: argparse.Namespace) -> int:
         filters = {k: getattr(args, k) for k in ("lobe", "roughness", "theta", "metallic")}
         chosen = ", ".join(f"--{k} {v}" for k, v in filters.items() if v is not None)
         raise InputError(None, f"no grid point matches {chosen}")
+    unknown = set(args.keep_tables) - {p.key for p in grid}
+    if unknown:
+        raise InputError(None, f"--keep-tables: no grid point {', '.join(sorted(unknown))}")
     config = GridConfig(samples=args.samples, alpha=args.alpha, n_tests=len(grid),
-                        dump_dir=args.dump_dir)
+                        dump_dir=args.dump_dir, keep_tables=frozenset(args.keep_tables))
     ctx = open_context("lavapipe")
     kernels = BrdfKernels(ctx, args.shader_dir)
     results = run_grid(kernels, points, config, progress=lambda r: print(_line(r), flush=True))

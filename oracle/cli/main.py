@@ -16,6 +16,7 @@ from typing import NoReturn
 from oracle.cli import (
     bench,
     calibrate,
+    checks,
     chi2,
     converge,
     coverage,
@@ -34,8 +35,8 @@ from oracle.cli.common import (
 from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError
 
-COMMANDS = (render, bench, chi2, mitsuba, validate, calibrate, mutants, coverage, converge,
-            report)
+COMMANDS = (render, bench, chi2, checks, mitsuba, validate, calibrate, mutants, coverage,
+            converge, report)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):

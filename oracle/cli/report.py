@@ -15,7 +15,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from oracle.cli import calibrate, chi2, converge, mutants, validate
+from oracle.cli import calibrate, checks, chi2, converge, mutants, validate
 from oracle.cli.common import write_json
 from oracle.cli.output_paths import check_output_folder
 from oracle.report import data as files
@@ -24,7 +24,9 @@ from scenes import load_scene
 from scenes.errors import InputError
 
 QUICK_SCENES = ("default", "cornell")  # `make run` and CI: two scenes at CI size
-STEPS = ("validate", "converge", "calibrate", "chi2", "mutants")
+STEPS = ("validate", "converge", "calibrate", "chi2", "checks", "mutants")
+# Points whose chi-square tables the index shows as heat maps (in the quick slice, too).
+CHI2_SHOWN = ("diffuse,theta=30", "specular,theta=60,r=0.5", "combined,theta=60,r=0.5,m=0,orange")
 STAMP = "steps.json"
 
 
@@ -47,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", type=Path, default=Path("reports/out"),
                    help="report folder (default reports/out)")
     p.add_argument("--quick", action="store_true", help="CI size for every step")
-    p.add_argument("--steps", default="validate,converge,calibrate,chi2",
+    p.add_argument("--steps", default="validate,converge,calibrate,chi2,checks",
                    help="comma-separated steps to run when their files are missing "
                         f"(of {','.join(STEPS)}; default all but mutants)")
     p.add_argument("--with-mutants", action="store_true", help="also run the defect catalogue")
@@ -78,8 +80,9 @@ def _commands(args: argparse.Namespace, scenes: list[Path]) -> dict[str, list[st
                      "-o", str(out / files.CONVERGE_DIR), *quick],
         # A/A needs no shader under test beyond the pass itself; one scene keeps it small.
         "calibrate": ["calibrate", names[0], *calibrate, "--json", str(out / files.CALIBRATE)],
-        "chi2": ["chi2", "--roughness", "0.5", *samples, *shader, "--json",
-                 str(out / files.CHI2), "--dump-dir", str(out / "chi2_failures")],
+        "chi2": ["chi2", *samples, *shader, "--json", str(out / files.CHI2),
+                 "--dump-dir", str(out / files.CHI2_TABLES_DIR), "--keep-tables", *CHI2_SHOWN],
+        "checks": ["checks", *shader, "--json", str(out / files.CHECKS)],
         "mutants": ["mutants", "--level", "image", "--json", str(out / files.MUTANTS)],
     }
 
@@ -89,7 +92,7 @@ def _vpt(argv: list[str]) -> int:
     (one line, exit 2 or 3), so a failed step stops the report."""
     parser = argparse.ArgumentParser(prog="vpt")
     sub = parser.add_subparsers(dest="command", required=True)
-    for command in (validate, converge, calibrate, chi2, mutants):
+    for command in (validate, converge, calibrate, chi2, checks, mutants):
         command.register(sub)
     args = parser.parse_args(argv)
     return int(args.handler(args) or 0)
@@ -97,7 +100,8 @@ def _vpt(argv: list[str]) -> int:
 
 def _output_of(step: str) -> str:
     return {"validate": files.VALIDATE, "converge": files.CONVERGE,
-            "calibrate": files.CALIBRATE, "chi2": files.CHI2, "mutants": files.MUTANTS}[step]
+            "calibrate": files.CALIBRATE, "chi2": files.CHI2, "checks": files.CHECKS,
+            "mutants": files.MUTANTS}[step]
 
 
 def _stamps(out: Path) -> dict[str, Any]:

@@ -15,6 +15,8 @@ VALIDATE = "validate.json"
 CONVERGE = "converge/converge.json"
 CALIBRATE = "calibrate.json"
 CHI2 = "chi2.json"
+CHI2_TABLES_DIR = "chi2_tables"  # observed / expected tables (.npz) of kept and failing points
+CHECKS = "checks.json"
 MUTANTS = "mutants.json"
 PROVENANCE = "provenance.json"
 MAPS_DIR = "maps"
@@ -72,6 +74,7 @@ class ReportData:
     converge: Ref | None = None
     calibrate: Ref | None = None
     chi2: Ref | None = None
+    checks: Ref | None = None
     mutants: Ref | None = None
     provenance: Ref | None = None
     missing: list[str] = field(default_factory=list)
@@ -95,11 +98,21 @@ class ReportData:
         path = self.root / relative
         return read_exr(path)[0][..., :3] if path.is_file() else None
 
+    def chi2_tables(self, dump: str) -> dict[str, np.ndarray] | None:
+        """The observed / expected tables `vpt chi2` kept for a point (its record's ``dump``
+        names the text file; the arrays are in the .npz beside it, in CHI2_TABLES_DIR)."""
+        path = self.root / CHI2_TABLES_DIR / Path(dump).with_suffix(".npz").name
+        if not path.is_file():
+            return None
+        with np.load(path) as z:
+            return {k: z[k] for k in z.files}
+
 
 def load(root: Path) -> ReportData:
     data = ReportData(Path(root))
     for attr, name in (("validate", VALIDATE), ("converge", CONVERGE), ("calibrate", CALIBRATE),
-                       ("chi2", CHI2), ("mutants", MUTANTS), ("provenance", PROVENANCE)):
+                       ("chi2", CHI2), ("checks", CHECKS), ("mutants", MUTANTS),
+                       ("provenance", PROVENANCE)):
         path = data.root / name
         if path.is_file():
             setattr(data, attr, Ref(name, json.loads(path.read_text())))

@@ -1,10 +1,26 @@
-"""The index page: a badge per scene, the chi-square grid, the defect catalogue, the
-calibration and the provenance of the run."""
+"""The index page: a badge per scene, the calibration, the chi-square grid (p-values over it,
+observed against expected for kept and failing points), the MIS and alias-table checks, the
+defect catalogue and the provenance of the run."""
 
 from __future__ import annotations
 
-from oracle.report.data import CALIBRATE, CHI2, MUTANTS, PROVENANCE, VALIDATE, Ref, ReportData
+import math
+
+import numpy as np
+
+from oracle.report.data import (
+    CALIBRATE,
+    CHECKS,
+    CHI2,
+    CHI2_TABLES_DIR,
+    MUTANTS,
+    PROVENANCE,
+    VALIDATE,
+    Ref,
+    ReportData,
+)
 from oracle.report.html import badge, esc, interval, num, page, source, table
+from oracle.report.images import DIVERGING, colorbar, colormap, img, png_uri
 from oracle.report.svgplot import bars
 
 
@@ -41,21 +57,124 @@ def scenes_section(data: ReportData) -> str:
             + source(VALIDATE, "converge/converge.json"))
 
 
+ROUGHNESS_ROWS = (1e-3, 0.01, 0.05, 0.2, 0.5, 1.0)  # the grid's axes (chi2_grid.py)
+THETA_COLUMNS = (0.0, 30.0, 60.0, 85.0, 89.5)
+
+
+def _p_cell(rec: Ref | None) -> str:
+    """A grid cell coloured by -log10 p against -log10 of its level: dark = far from failing;
+    bright = near it; red outline = failed."""
+    if rec is None:
+        return '<td class="n" style="background:#eee;color:#999">–</td>'
+    d = rec.value
+    p, level = d["p_value"], d["level"]
+    if p is None or not (p > 0):
+        t = 1.0
+    else:
+        t = min(1.0, -math.log10(p) / -math.log10(level))
+    r, g, b = (int(c) for c in colormap(np.array([0.15 + 0.85 * t]))[0])
+    ink = "#000" if t > 0.55 else "#fff"
+    edge = "outline:2px solid #c62828;" if not d["passed"] else ""
+    return (f'<td class="n" style="background:rgb({r},{g},{b});color:{ink};{edge}">'
+            f'{num(rec["p_value"], ".2g")}</td>')
+
+
+def _p_grids(recs: list[Ref]) -> str:
+    """p-values over roughness x incidence, one small table per lobe and material."""
+    by_block: dict[str, dict[tuple[float | None, float], Ref]] = {}
+    for r in recs:
+        pt = r.value["point"]
+        block = pt["lobe"] if pt["lobe"] != "combined" else (
+            f'combined, metallic {pt["metallic"]:g}, {pt["colour"]}')
+        by_block.setdefault(block, {})[(pt["roughness"], pt["theta_deg"])] = r
+    out = []
+    for block, cells in by_block.items():
+        rows = [r for r in ROUGHNESS_ROWS if any((r, t) in cells for t in THETA_COLUMNS)]
+        if not rows:  # the diffuse lobe: no roughness axis
+            rows = [None]
+        body = []
+        for rough in rows:
+            label = "any" if rough is None else f"{rough:g}"
+            body.append(f"<tr><th>{label}</th>"
+                        + "".join(_p_cell(cells.get((rough, t))) for t in THETA_COLUMNS)
+                        + "</tr>")
+        head = "".join(f'<th class="n">{t:g}°</th>' for t in THETA_COLUMNS)
+        out.append(f"<figure><table><tr><th>roughness \\ θ</th>{head}</tr>{''.join(body)}"
+                   f"</table><figcaption>{esc(block)}</figcaption></figure>")
+    return '<div class="row">' + "".join(out) + "</div>"
+
+
+def _table_maps(data: ReportData, rec: Ref) -> str | None:
+    """Observed, expected and the Pearson residual (o - e) / sqrt(e) of one point's histogram
+    (rows: log angle from the lobe axis; columns: azimuth)."""
+    tables = data.chi2_tables(rec.value["dump"]) if rec.value.get("dump") else None
+    if tables is None:
+        return None
+    obs, exp = tables["observed"], tables["expected"]
+    top = max(float(exp.max()), 1e-30)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        resid = np.where(exp > 0, (obs - exp) / np.sqrt(exp), np.nan)
+    figs = [img(png_uri(colormap(obs / top)), "observed counts"),
+            img(png_uri(colormap(exp / top)), "expected counts"),
+            img(png_uri(colormap(0.5 + resid / 8.0, DIVERGING)), "Pearson residuals")]
+    caps = ("observed", "expected", "(o − e) / √e")
+    cells = "".join(f"<figure>{f}<figcaption>{c}</figcaption></figure>"
+                    for f, c in zip(figs, caps, strict=True))
+    return (f"<h3>{esc(rec.value['key'])}: p = {num(rec['p_value'])}, statistic "
+            f"{num(rec['statistic'], '.1f')} on {num(rec['dof'], 'd')} dof</h3>"
+            f'<div class="row">{cells}<figure>{colorbar("0", "max", label="count")}'
+            f'<br>{colorbar("−4", "+4", DIVERGING, "residual")}</figure></div>')
+
+
 def chi2_section(data: ReportData) -> str:
     if data.chi2 is None:
         return "<h2>BRDF sampling: chi-square grid</h2>" + _not_run(
             "The chi-square grid", CHI2, "vpt chi2 --json DIR/chi2.json")
     recs = list(data.chi2)
-    failed = sum(not r.value["passed"] for r in recs)
+    failed = [r for r in recs if not r.value["passed"]]
     rows = [("ok" if r.value["passed"] else "<b>FAIL</b>", esc(r.value["key"]),
              num(r["p_value"]), num(r["level"], ".3g"), num(r["statistic"], ".1f"),
              num(r["dof"], "d")) for r in recs]
-    return (f"<h2>BRDF sampling: chi-square grid {badge(failed == 0)}</h2>"
-            f"<p>{len(recs) - failed} of {len(recs)} points pass at the per-point level (Šidák "
-            "over the whole 185-point grid).</p>"
+    shown = [m for m in (_table_maps(data, r) for r in failed
+                         + [r for r in recs if r.value["passed"]]) if m]
+    extent = ("the whole grid" if len(recs) == 185 else
+              f"{len(recs)} of its 185 points (grey: not run; `vpt report` without --quick "
+              "runs them all)")
+    return (f"<h2>BRDF sampling: chi-square grid {badge(not failed)}</h2>"
+            f"<p>{len(recs) - len(failed)} of {len(recs)} points pass at the per-point level "
+            f"(Šidák over the whole 185-point grid); this run covers {esc(extent)}. Cells: the "
+            "p-value, coloured by −log10 p over −log10 of the level (bright: near failing; "
+            "outlined: failed).</p>"
+            + _p_grids(recs)
+            + "<h3>Observed against expected</h3>"
+            + ("".join(shown) if shown else "<p>No tables kept (vpt chi2 --keep-tables).</p>")
+            + "<details><summary>Every point</summary>"
             + table(["", "point", "p-value", "level", "statistic", "dof"], rows,
-                    numeric=(2, 3, 4, 5))
-            + source(CHI2))
+                    numeric=(2, 3, 4, 5)) + "</details>"
+            + source(CHI2, CHI2_TABLES_DIR + "/*.npz"))
+
+
+def checks_section(data: ReportData) -> str:
+    title = "MIS weights and environment sampling"
+    if data.checks is None:
+        return f"<h2>{title}</h2>" + _not_run(
+            "The MIS and alias-table checks", CHECKS, "vpt checks --json DIR/checks.json")
+    recs = list(data.checks["checks"])
+    failed = sum(not r.value["passed"] for r in recs)
+    rows = [("ok" if r.value["passed"] else "<b>FAIL</b>", esc(r.value["group"]),
+             esc(r.value["case"]), esc(r.value["name"]), num(r["worst"], ".3g"),
+             esc(r.value["summary"])) for r in recs]
+    return (f"<h2>{title} {badge(failed == 0)}</h2>"
+            f"<p>{len(recs) - failed} of {len(recs)} checks pass: the power heuristic and the "
+            "NEE / miss / continuation code that feeds it at 200k random shading points; per "
+            f"environment map ({num(data.checks['env_samples'], 'd')} samples, family level "
+            f"{num(data.checks['env_alpha'], 'g')}, Šidák per map "
+            f"{num(data.checks['env_level'], '.3g')}) the alias table's implied pmf, texel and "
+            "direction chi-square, the pdf's integral over the sphere and the pointwise pdf. "
+            "<i>worst</i> is each check's headline figure (its worst error, or a p-value).</p>"
+            + table(["", "group", "case", "check", "worst", "what was measured"], rows,
+                    numeric=(4,))
+            + source(CHECKS))
 
 
 def mutants_section(data: ReportData) -> str:
@@ -137,5 +256,5 @@ def index_page(data: ReportData) -> str:
                    + ", ".join(f"<code>{esc(m)}</code>" for m in data.missing) + ".</p>")
     body = ("<h1>vpt report: is the Vulkan path tracer unbiased?</h1>" + missing
             + scenes_section(data) + calibration_section(data) + chi2_section(data)
-            + mutants_section(data) + provenance_section(data))
+            + checks_section(data) + mutants_section(data) + provenance_section(data))
     return page("vpt report", body)

@@ -133,7 +133,8 @@ class GridConfig:
     order: int = 4
     alpha: float = ALPHA
     n_tests: int | None = None  # Šidák family size; None: the number of points run
-    dump_dir: Path | None = None
+    dump_dir: Path | None = None  # failing points' tables go here
+    keep_tables: frozenset[str] = frozenset()  # keys of points whose tables are kept anyway
 
 
 @dataclass
@@ -234,14 +235,14 @@ def run_point(kernels: BrdfKernels, point: GridPoint, config: GridConfig,
         w = s.weight.astype(np.float64)
         out.albedo_mc = w.mean(axis=0).tolist()
         out.albedo_mc_se = (w.std(axis=0) / np.sqrt(n)).tolist()
-    if not passed and config.dump_dir is not None:
+    if (not passed or point.key in config.keep_tables) and config.dump_dir is not None:
         safe = point.key.replace(",", "_").replace("=", "")
         path = dump_tables(
             Path(config.dump_dir) / f"chi2_{safe}.txt", hist.reshape(bins.shape),
             expected[:-1].reshape(bins.shape),
             header=(f"{point.key}: rows s (log angle from the lobe axis), columns azimuth; "
-                    f"statistic {res.statistic:.1f}, dof {res.dof}, p {res.p_value:.3g} < "
-                    f"{level:.3g}; {'; '.join(notes)}"),
+                    f"statistic {res.statistic:.1f}, dof {res.dof}, p {res.p_value:.3g} "
+                    f"{'>' if passed else '<='} {level:.3g}; {'; '.join(notes)}"),
             extra={"last_bin_observed": observed[-1], "last_bin_expected": expected[-1],
                    "integral": integral},
         )

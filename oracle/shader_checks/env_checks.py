@@ -21,6 +21,8 @@ import numpy as np
 
 from oracle.stats.checks import CheckResult
 from oracle.stats.chi2 import pearson
+from scenes.model import EnvMap
+from vulkan_pt.gpu_scene import env_sampling_weights
 from vulkan_pt.harness.kernels import EnvKernels, EnvTable
 
 PDF_INTEGRAL_ATOL = 1e-5  # texel-aligned Gauss-Legendre of a piecewise-constant integrand
@@ -202,3 +204,25 @@ def pointwise(kernels: EnvKernels, samples: EnvSamples, strict: bool = False) ->
                        f"{POINTWISE_RTOL:g} (allowed {POINTWISE_MISMATCH:g}: texel-edge rounding);"
                        f" the {1 - POINTWISE_MISMATCH:.4f} quantile of the error is "
                        f"{worst_typical:.2e}; {int(ok_s.sum())} samples", mismatch)
+
+
+def sampling_maps() -> dict[str, tuple[np.ndarray, float, float, int]]:
+    """The maps the sampling checks run on (the shader tests and `vpt checks`): name ->
+    (pixels, rotation_deg, scale, direction-histogram cells per texel side)."""
+    rng = np.random.default_rng(3)
+    one_hot = np.zeros((16, 32, 3), np.float32)
+    one_hot[5, 20] = 10.0
+    pole = np.full((16, 32, 3), 0.01, np.float32)
+    pole[0, 3] = 1000.0  # the row touching +Y: the largest 1/sin(theta) of any texel
+    return {
+        "constant": (np.ones((8, 16, 3), np.float32), 0.0, 1.0, 4),
+        "one_hot": (one_hot, 0.0, 1.0, 2),
+        "3x2": (rng.lognormal(0, 1, (2, 3, 3)).astype(np.float32), 0.0, 1.0, 8),
+        "pole_hot": (pole, 0.0, 1.0, 2),
+        "random_rotated": (rng.lognormal(0, 1.5, (32, 64, 3)).astype(np.float32), 37.0, 1.7, 1),
+    }
+
+
+def texel_weights(pixels: np.ndarray) -> np.ndarray:
+    """The target weight of each texel (the renderer's own: luminance x solid angle)."""
+    return env_sampling_weights(EnvMap(pixels)).reshape(pixels.shape[:2])

@@ -13,36 +13,18 @@ from ss_helpers import mutants
 
 from oracle.shader_checks import env_checks
 from oracle.stats.corrections import sidak
-from scenes.model import EnvMap
-from vulkan_pt.gpu_scene import env_sampling_weights
 from vulkan_pt.harness.kernels import EnvKernels, EnvTable
 
 SAMPLES = 1_000_000
 ALPHA = 0.01
 
 
-def _maps() -> dict[str, tuple[np.ndarray, float, float, int]]:
-    """name -> (pixels, rotation_deg, scale, direction-histogram cells per texel side)."""
-    rng = np.random.default_rng(3)
-    one_hot = np.zeros((16, 32, 3), np.float32)
-    one_hot[5, 20] = 10.0
-    pole = np.full((16, 32, 3), 0.01, np.float32)
-    pole[0, 3] = 1000.0  # the row touching +Y: the largest 1/sin(theta) of any texel
-    return {
-        "constant": (np.ones((8, 16, 3), np.float32), 0.0, 1.0, 4),
-        "one_hot": (one_hot, 0.0, 1.0, 2),
-        "3x2": (rng.lognormal(0, 1, (2, 3, 3)).astype(np.float32), 0.0, 1.0, 8),
-        "pole_hot": (pole, 0.0, 1.0, 2),
-        "random_rotated": (rng.lognormal(0, 1.5, (32, 64, 3)).astype(np.float32), 37.0, 1.7, 1),
-    }
-
-
-MAPS = _maps()
+MAPS = env_checks.sampling_maps()
 LEVEL = sidak(ALPHA, len(MAPS))
 
 
 def _weights(pixels: np.ndarray) -> np.ndarray:
-    return env_sampling_weights(EnvMap(pixels)).reshape(pixels.shape[:2])
+    return env_checks.texel_weights(pixels)
 
 
 @pytest.fixture(scope="module", params=list(MAPS))
