@@ -7,8 +7,13 @@ with variance of the mean V_R, replicate sample variance s^2 with ddof 1):
   from its replicates, is not the renderer's error); error bar: std over k / sqrt(K).
 - relMSE: the same with each pixel weighted by 1 / (R^2 + REL_EPS).
 - bias floor (bias^2): d_p = (mean_k X_k - R)^2 - s^2 / K - V_R has expectation bias_p^2, so
-  mean_p d_p estimates the squared bias whatever the variance; its 95 % interval treats the
-  pixels as independent (they are sampled independently on both sides). An unbiased renderer's
+  mean_p d_p estimates the squared bias whatever the variance. Its 95 % interval comes from the
+  replicates, the unit of independence: the delete-one jackknife over the K replicates, with
+  Student's t on K - 1 degrees of freedom. (An interval that treated the pixels as independent
+  under-covered on heavy-tailed scenes — a sun, a small light — where one replicate's fireflies
+  move many pixels together; tests/test_error_curves.py measures the coverage of both.) The
+  reference's own noise enters every jackknife estimate alike, so the interval leaves it out:
+  with the reference at 32x the top level's samples it is a small part. An unbiased renderer's
   floor is 0 within the interval, a biased one's a positive constant that its MSE flattens at.
 - efficiency = 1 / (relative variance x seconds), the relative variance mean_p s^2 / (R^2 + eps).
 """
@@ -59,11 +64,25 @@ def _finite_or_none(v: Any) -> Any:
     return v
 
 
-def _mean_ci(d: np.ndarray) -> tuple[float, tuple[float, float]]:
-    d = d[np.isfinite(d)]
-    m = float(d.mean())
-    half = Z95 * float(d.std(ddof=1)) / math.sqrt(d.size) if d.size > 1 else float("inf")
-    return m, (m - half, m + half)
+def floor_terms(x: np.ndarray, r: np.ndarray, vr: np.ndarray) -> np.ndarray:
+    """Per pixel and channel, d = (mean_k X_k - R)^2 - s^2 / K - V_R (see the module)."""
+    k = x.shape[0]
+    return (x.mean(axis=0) - r) ** 2 - x.var(axis=0, ddof=1) / k - vr
+
+
+def jackknife_floor(x: np.ndarray, r: np.ndarray, vr: np.ndarray,
+                    w: np.ndarray | float = 1.0) -> tuple[float, tuple[float, float]]:
+    """The (weighted) bias floor mean_p w d_p and its 95 % delete-one jackknife interval over
+    the K replicates (Student's t, K - 1 degrees of freedom)."""
+    k = x.shape[0]
+    full = float(np.nanmean(floor_terms(x, r, vr) * w))
+    if k < 3:
+        return full, (float("-inf"), float("inf"))
+    leave_out = np.array([np.nanmean(floor_terms(np.delete(x, i, axis=0), r, vr) * w)
+                          for i in range(k)])
+    se = math.sqrt((k - 1) / k * float(((leave_out - leave_out.mean()) ** 2).sum()))
+    half = float(stats.t.ppf(0.975, k - 1)) * se
+    return full, (full - half, full + half)
 
 
 def curve_point(images: np.ndarray, seconds: list[float], ref_mean: np.ndarray,
@@ -78,9 +97,8 @@ def curve_point(images: np.ndarray, seconds: list[float], ref_mean: np.ndarray,
     per_rep = sq.mean(axis=(1, 2, 3)) - vr.mean()
     per_rep_rel = (sq * w).mean(axis=(1, 2, 3)) - (vr * w).mean()
     s2 = x.var(axis=0, ddof=1)
-    d = (x.mean(axis=0) - r) ** 2 - s2 / k - vr
-    bias2, bias2_ci = _mean_ci(d.reshape(-1))
-    rel_bias2, rel_bias2_ci = _mean_ci((d * w).reshape(-1))
+    bias2, bias2_ci = jackknife_floor(x, r, vr)
+    rel_bias2, rel_bias2_ci = jackknife_floor(x, r, vr, w)
     t = float(np.median(seconds))
     rel_var = float((s2 * w).mean())
     mse = float(per_rep.mean())
