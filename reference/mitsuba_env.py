@@ -11,10 +11,15 @@ from typing import Any
 # Mitsuba 3.9's LLVM backend crashes with LLVM < 19; this is the one that works on our machines.
 LIBLLVM_19 = Path("/usr/lib/x86_64-linux-gnu/libLLVM-19.so")
 FALLBACK_VARIANT = "scalar_rgb"
+DEFAULT_VARIANT = "llvm_ad_rgb"
+# Another RGB variant for the whole process (cuda_ad_rgb on an NVIDIA machine): the plugins
+# register for the variant set first, at import, so it is chosen before any Mitsuba object.
+VARIANT_ENV = "VPT_MITSUBA_VARIANT"
 
 
-def init_mitsuba(prefer: str = "llvm_ad_rgb") -> str:
-    """Set ``prefer`` as the Mitsuba variant (falling back to scalar_rgb) and return the one in use.
+def init_mitsuba(prefer: str | None = None) -> str:
+    """Set ``prefer`` (default: $VPT_MITSUBA_VARIANT, else llvm_ad_rgb) as the Mitsuba variant
+    (falling back to scalar_rgb) and return the one in use.
 
     Idempotent: when a variant is already set it is kept (switching variants mid-process would
     invalidate every Mitsuba object already built, including registered plugins).
@@ -24,6 +29,15 @@ def init_mitsuba(prefer: str = "llvm_ad_rgb") -> str:
 
     import mitsuba as mi
 
+    chosen = os.environ.get(VARIANT_ENV)
+    if prefer is None and chosen:
+        if not chosen.endswith("_rgb"):
+            from scenes.errors import InputError
+
+            raise InputError(None, f"${VARIANT_ENV}={chosen!r}: the reference must be an RGB "
+                                   "variant (llvm_ad_rgb, cuda_ad_rgb, scalar_rgb)")
+        prefer = chosen
+    prefer = prefer or DEFAULT_VARIANT
     current = mi.variant()
     if current is not None:
         return current

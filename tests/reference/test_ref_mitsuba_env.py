@@ -41,3 +41,19 @@ def test_unavailable_variant_falls_back_to_scalar_with_a_warning():
     out = run("from reference.mitsuba_env import init_mitsuba; print(init_mitsuba('no_such'))")
     assert out.stdout.strip() == "scalar_rgb"
     assert "falling back" in out.stderr
+
+
+def test_the_variant_can_be_chosen_for_the_whole_process():
+    """$VPT_MITSUBA_VARIANT picks the variant before the plugins register (cuda_ad_rgb on an
+    NVIDIA machine); the plugins then bind to it."""
+    code = ("import os; os.environ['VPT_MITSUBA_VARIANT'] = 'scalar_rgb'; "
+            "import reference.gltf_bsdf, mitsuba as mi; print(mi.variant())")
+    assert run(code).stdout.strip() == "scalar_rgb"
+
+
+def test_a_variant_that_is_not_rgb_is_refused_by_name():
+    code = ("import os; os.environ['VPT_MITSUBA_VARIANT'] = 'scalar_spectral'\n"
+            "from reference.mitsuba_env import init_mitsuba\n"
+            "try:\n    init_mitsuba()\nexcept Exception as e:\n    print(type(e).__name__, e)")
+    out = run(code).stdout
+    assert out.startswith("InputError") and "scalar_spectral" in out and "RGB" in out
