@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Here (Debian 12): fill the ignored folder .gpu/ with what the NVIDIA machine lacks — the Vulkan
+# loader deb, Vulkan C headers, glslangValidator, and one .tar.xz of cp312 site-packages
+# (mitsuba 3.9.1 trimmed to its cuda_ad_rgb and scalar_rgb variants, drjit, nanobind, tqdm,
+# OpenEXR): about 42 MB, inside what one device call carries. Then run there with
+# carry [".gpu"] and `source scripts/gpu/on_device.sh; vpt ...` (see docs/performance.md).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+mkdir -p .git/info && touch .git/info/exclude
+grep -qx "/.gpu/" .git/info/exclude || echo "/.gpu/" >> .git/info/exclude
+rm -rf .gpu && mkdir -p .gpu/debs .gpu/include .gpu/bin /tmp/amd64/partial
+o=(-oAPT::Architecture=amd64 -oAPT::Architectures=amd64 -oDir::State::Lists=/tmp/amd64)
+apt-get "${o[@]}" update >/dev/null
+(cd .gpu/debs && apt-get "${o[@]}" download libvulkan1 2>/dev/null)
+cp -r /usr/include/vulkan /usr/include/vk_video .gpu/include/
+rm -f .gpu/include/vulkan/*.hpp .gpu/include/vulkan/*.cppm  # the C API is what we build with
+cp "$(command -v glslangValidator)" .gpu/bin/
+py=.venv/bin/python
+ver() { "$py" -c "import $1; print($1.__version__)"; }
+whl=$(mktemp -d) site=$(mktemp -d)
+python3 -m pip download -q --no-deps --only-binary=:all: --python-version 3.12 --implementation cp \
+  --platform manylinux_2_28_x86_64 --platform manylinux_2_17_x86_64 -d "$whl" \
+  "mitsuba==$(ver mitsuba)" "drjit==$(ver drjit)" "nanobind==$(ver nanobind)" tqdm \
+  "OpenEXR==$(ver OpenEXR)"
+for w in "$whl"/*.whl; do unzip -q -o "$w" -d "$site"; done
+(cd "$site/mitsuba" && rm -rf include mitsuba_stubs ./*_mono*.so ./*_spectral*.so llvm_ad_rgb*.so)
+tar -cJf .gpu/site.tar.xz -C "$site" .
+rm -rf "$whl" "$site"
+du -sh .gpu
