@@ -29,8 +29,9 @@ class RenderSettings:
                 raise InputError(None, f"render setting {name}={value!r} must be an int >= 1")
         if not isinstance(self.max_bounces, int) or self.max_bounces < 0:
             raise InputError(None, f"max_bounces={self.max_bounces!r} must be an int >= 0")
-        if not isinstance(self.seed, int) or self.seed < 0:
-            raise InputError(None, f"seed={self.seed!r} must be an int >= 0")
+        # The shaders' seed is a uint32: 2^32 and above would reach the host as an overflow.
+        if not isinstance(self.seed, int) or not 0 <= self.seed < 1 << 32:
+            raise InputError(None, f"seed={self.seed!r} must be an int in [0, 2^32)")
 
     @property
     def max_depth(self) -> int:

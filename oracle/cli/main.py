@@ -23,6 +23,7 @@ from oracle.cli import (
     mutants,
     render,
     report,
+    stress,
     validate,
 )
 from oracle.cli.common import (
@@ -35,7 +36,7 @@ from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError
 
 COMMANDS = (render, bench, chi2, mitsuba, validate, calibrate, mutants, coverage, converge,
-            report)
+            report, stress)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):

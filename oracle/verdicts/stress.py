@@ -1,0 +1,260 @@
+"""`vpt stress`'s engine: the stiff-and-extreme battery of issue 10. Each case is a procedural
+scene (oracle/verdicts/stress_scenes.py) written with a manifest into a work folder and judged by
+one or more of
+
+- **agreement**: `validate_scene` against Mitsuba (the `vpt validate` statistics), at the case's
+  Šidák share of the battery's level;
+- **energy**: a closed form (a furnace, a black map, a directly seen constant) that the Vulkan
+  replicates' mean over a region must meet: |measured - expected| <= tolerance + z * se, z the
+  two-sided normal quantile at the test's level, se from the replicates. A tolerance is stated
+  with its reason; 0 where the closed form is exact;
+- **vulkan_only**: a check Mitsuba cannot make (RNG wrap-around, 10^5-frame accumulation, an
+  8k x 4k map), an A/B Welch test between two Vulkan runs whose expectations must be equal.
+
+Every case also counts the shader's NaN / Inf / negative samples; any is a failure (all inputs
+are finite and non-negative). A case marked ``expected_failure`` is a power demonstration (the
+firefly clamp at a tiny threshold is a bias): it passes when the battery *detects* it.
+
+Seeds are fixed (validate's master seed 1, A/B sides at stated seeds) and never re-picked.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.stats import norm
+
+from oracle.stats.corrections import sidak
+from oracle.stats.replicates import ReplicateResult
+from oracle.verdicts.validate import ValidateOptions, validate_scene
+from scenes import load_scene
+from scenes.corpus import SceneSpec
+from scenes.generate import write_scene
+from scenes.settings import RenderSettings
+
+BATTERY_ALPHA = 1e-3  # family-wise false-alarm level of the whole battery
+JUDGES = ("agreement", "energy", "vulkan_only")
+
+
+@dataclass(frozen=True)
+class EnergyCheck:
+    """A closed form for the Vulkan mean over ``region``: "all" pixels, "surface" (first hit a
+    surface) or "env" (first hit the environment)."""
+
+    expected: float  # per channel (every case's closed form is grey)
+    tolerance: float  # absolute; 0 where exact
+    why: str  # where the closed form and the tolerance come from
+    region: str = "all"
+    kind: str = "equal"  # "equal": |m - e| <= bound; "at_most": m - e <= bound (an upper bound)
+
+
+@dataclass
+class CheckResult:
+    """The outcome of a Vulkan-only check: its p-value (None: a deterministic check), whether it
+    passed, and what happened."""
+
+    passed: bool
+    note: str
+    p_value: float | None = None
+    mdb: float | None = None
+    invalid: dict[str, int] = field(default_factory=dict)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class StressCase:
+    name: str
+    group: str
+    stresses: str  # what it pushes, one line
+    judged_by: tuple[str, ...]  # a subset of JUDGES
+    scene: Callable[[], SceneSpec] | None = None
+    energy: EnergyCheck | None = None
+    # Vulkan-only: a function (case, work folder, level, context) -> CheckResult, and why
+    # Mitsuba cannot judge it.
+    check: Callable[[StressCase, Path, float, Any], CheckResult] | None = None
+    reason: str = ""
+    expected_failure: bool = False
+    max_clamp: float = 0.0
+    quick: bool = False  # part of the representative CI set (`--quick`, the pytest marker)
+
+    def tests(self) -> int:
+        """How many statistical tests the case makes (each gets a Šidák share)."""
+        return len(self.judged_by)
+
+
+@dataclass
+class CaseOutcome:
+    name: str
+    group: str
+    stresses: str
+    judged_by: list[str]
+    passed: bool
+    expected_failure: bool
+    detected: bool | None  # expected failures: did the battery see the defect
+    alpha: float  # per test
+    nan: int = 0
+    inf: int = 0
+    negative: int = 0
+    energy: dict[str, Any] | None = None
+    p_value: float | None = None
+    mdb: float | None = None  # smallest relative bias detectable (validate's image level)
+    note: str = ""
+    seconds: float = 0.0
+    failures: list[str] = field(default_factory=list)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        return {k: v for k, v in self.__dict__.items()}
+
+
+def test_count(cases: list[StressCase]) -> int:
+    return sum(c.tests() for c in cases)
+
+
+def test_alpha(battery_alpha: float, cases: list[StressCase]) -> float:
+    """Šidák share of the battery's level for each statistical test of the run."""
+    return sidak(battery_alpha, max(1, test_count(cases)))
+
+
+def write_case_scene(case: StressCase, work: Path) -> Path:
+    """The case's glTF + env + manifest in ``work/NAME/``; returns the manifest."""
+    assert case.scene is not None
+    spec = case.scene()
+    folder = work / case.name
+    write_scene(replace(spec, name=case.name), folder)
+    return folder / f"{case.name}.json"
+
+
+def surface_mask(path: Path, context: Any) -> np.ndarray:
+    """(H, W) bool: pixels whose first hit (1 spp, pixel centre jitter aside) is a surface, at the
+    manifest's validate size."""
+    from vulkan_pt.renderer import PassOptions, Renderer
+
+    scene, manifest = load_scene(path)
+    v = manifest.validate
+    r = Renderer(scene, RenderSettings(v.width, v.height, 1, max_bounces=0, seed=0),
+                 PassOptions(max_clamp=0.0), context=context)
+    r.render(1)
+    return np.linalg.norm(r.normal(), axis=-1) > 0
+
+
+def energy_test(check: EnergyCheck, result: ReplicateResult, mask: np.ndarray | None,
+                alpha: float) -> dict[str, Any]:
+    """|mean over the region - expected| <= tolerance + z se, se from the replicates: the mean of
+    the region's per-replicate means has variance var(region mean) / K."""
+    images = np.asarray(result.images, dtype=np.float64)  # (K, H, W, C)
+    if mask is None:
+        per_rep = images.mean(axis=(1, 2, 3))
+    else:
+        m = mask if check.region == "surface" else ~mask
+        if not m.any():
+            raise ValueError(f"energy region '{check.region}' is empty")
+        per_rep = images[:, m, :].mean(axis=(1, 2))
+    k = len(per_rep)
+    measured = float(per_rep.mean())
+    se = float(per_rep.std(ddof=1) / math.sqrt(k)) if k > 1 else 0.0
+    z = float(norm.isf(alpha / 2))
+    bound = check.tolerance + z * se
+    error = (abs(measured - check.expected) if check.kind == "equal"
+             else measured - check.expected)
+    return {"kind": check.kind, "measured": measured, "expected": check.expected, "tolerance": check.tolerance,
+            "se": se, "z": z, "bound": bound, "error": error, "passed": bool(error <= bound),
+            "region": check.region, "why": check.why}
+
+
+def run_case(case: StressCase, work: Path, alpha: float, context: Any,
+             cache_dir: Path | None = None, shader_dir: Path | None = None,
+             progress: Callable[[str], None] | None = None) -> CaseOutcome:
+    """One case at per-test level ``alpha``."""
+    say = progress or (lambda _m: None)
+    start = time.perf_counter()
+    out = CaseOutcome(case.name, case.group, case.stresses, list(case.judged_by), passed=False,
+                      expected_failure=case.expected_failure, detected=None, alpha=alpha)
+    notes: list[str] = []
+    found_bias = False
+    if "agreement" in case.judged_by or "energy" in case.judged_by:
+        path = write_case_scene(case, work)
+        opts = ValidateOptions(max_clamp=case.max_clamp, cache_dir=cache_dir,
+                               shader_dir=shader_dir)
+        if "agreement" in case.judged_by:
+            say(f"{case.name}: validate against Mitsuba")
+            report = validate_scene(path, alpha, opts, context)
+            vulkan = report.vulkan
+            v = report.verdict
+            out.p_value, out.mdb = float(v.p_value), float(v.rel_mdb_image)
+            inv = report.shader_invalid
+            found_bias = v.p_value <= alpha or any(v.nonfinite.values())
+            notes.append(f"validate p = {v.p_value:.3g}, bias {100 * v.rel_bias:+.3f} %, "
+                         f"detectable {100 * v.rel_mdb_image:.2f} %")
+        else:
+            vulkan, inv = _vulkan_only_replicates(path, context, shader_dir)
+        out.nan, out.inf, out.negative = inv["nan"], inv["inf"], inv["negative"]
+        if case.energy is not None:
+            mask = None if case.energy.region == "all" else surface_mask(path, context)
+            out.energy = energy_test(case.energy, vulkan, mask, alpha)
+            e = out.energy
+            notes.append(f"energy {e['measured']:.6g} vs {e['expected']:.6g} "
+                         f"(bound {e['bound']:.3g})")
+            if not e["passed"]:
+                out.failures.append(f"energy: |{e['measured']:.6g} - {e['expected']:.6g}| = "
+                                    f"{e['error']:.3g} > {e['bound']:.3g}")
+    if case.check is not None:
+        say(f"{case.name}: Vulkan-only check")
+        r = case.check(case, work, alpha, context)
+        out.p_value = r.p_value if r.p_value is not None else out.p_value
+        out.mdb = r.mdb if r.mdb is not None else out.mdb
+        for key in ("nan", "inf", "negative"):
+            setattr(out, key, getattr(out, key) + int(r.invalid.get(key, 0)))
+        out.extra.update(r.extra)
+        notes.append(r.note)
+        if not r.passed:
+            found_bias = found_bias or r.p_value is not None
+            out.failures.append(r.note)
+    if found_bias and not case.expected_failure:
+        out.failures.append(f"bias: p = {out.p_value:.3g} <= {alpha:.3g}")
+    if out.nan or out.inf or out.negative:
+        out.failures.append(f"shader counted {out.nan} NaN, {out.inf} Inf and {out.negative} "
+                            "negative sample(s)")
+    if case.expected_failure:
+        out.detected = found_bias
+        if not found_bias:
+            out.failures.append("expected failure not detected: the battery lacks the power")
+    out.passed = not out.failures
+    out.note = "; ".join(n for n in notes if n)
+    out.seconds = time.perf_counter() - start
+    return out
+
+
+def _vulkan_only_replicates(path: Path, context: Any,
+                            shader_dir: Path | None) -> tuple[ReplicateResult, dict[str, int]]:
+    """The manifest's Vulkan budget, without Mitsuba (energy-only cases)."""
+    from vulkan_pt.renderer import PassOptions
+    from vulkan_pt.replicates import render_replicates
+
+    scene, manifest = load_scene(path)
+    v = manifest.validate
+    settings = RenderSettings(v.width, v.height, v.spp, max_bounces=manifest.max_bounces,
+                              seed=1, directional_lights=manifest.directional_lights)
+    res = render_replicates(scene, settings, v.replicates,
+                            PassOptions(max_clamp=0.0, shader_dir=shader_dir), context=context,
+                            keep_images=True)
+    stats = res.info.get("stats", {})
+    return res, {k: int(stats.get(f"{k}_samples", 0)) for k in ("nan", "inf", "negative")}
+
+
+def provenance() -> dict[str, Any]:
+    import subprocess
+
+    root = Path(__file__).resolve().parents[2]
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
+                             text=True, check=False).stdout.strip()
+    except OSError:
+        rev = ""
+    return {"git_revision": rev, "master_seed": ValidateOptions().master_seed}
