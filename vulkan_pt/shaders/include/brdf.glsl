@@ -111,8 +111,13 @@ vec3 brdf_eval(BrdfParams p, vec3 wo, vec3 wi) {
 float specular_probability(BrdfParams p, vec3 wo) {
   float fs = luminance(fresnel_schlick(p.f0, wo.z));
   float fd = luminance(p.c_diff) * (1.0 - fs);
-  float ps = fs + fd > 0.0 ? fs / (fs + fd) : 1.0;
-  return clamp(ps, P_SPEC_MIN, P_SPEC_MAX);
+  // Without a diffuse term (metals, black dielectrics) the diffuse lobe carries nothing:
+  // sampling it with the clamp's 1 % only adds zero-valued samples (a near-mirror white metal
+  // then returns 1 / 0.99 or 0, a two-point estimator; found by vpt stress). Mitsuba's plugin
+  // makes the same choice. (Tested on the colour, not on fd: fd also vanishes where Fs rounds
+  // to 1 at n.v < 1e-8, while the diffuse term, (1 - F(v.h)), need not.)
+  if (!(max3(p.c_diff) > 0.0)) return 1.0;
+  return clamp(fs / (fs + fd), P_SPEC_MIN, P_SPEC_MAX);
 }
 
 // The combined pdf of both lobes: what the estimator divides by, whichever lobe sampled wi.
