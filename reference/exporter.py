@@ -56,9 +56,11 @@ from scenes.model import IDENTITY_UV, AlphaMode, Material, Scene, TextureRef
 from scenes.settings import RenderSettings
 
 # Bump whenever the mapping changes: it is part of every reference cache key.
-EXPORTER_VERSION = "3"
+EXPORTER_VERSION = "4"
 NORMAL_ATTR = gltf_bsdf.NORMAL_ATTR
-FAR_CLIP = 1e6
+# The Vulkan pass has no far plane (T_MAX = 1e30); Mitsuba needs one. 1e6 cut off the
+# `vpt stress` scale_1e5 scene (camera 1.5e6 away); 1e20 is far beyond what float32 resolves.
+FAR_CLIP = 1e20
 GLTF_TO_MITSUBA_CAMERA = np.diag([-1.0, 1.0, -1.0, 1.0])
 
 

@@ -118,14 +118,19 @@ CASES: tuple[StressCase, ...] = (
     # ---- scale and position --------------------------------------------------------------------
     StressCase(
         "scale_1e-4", "scale", "the whole scene (camera, znear) scaled to 1e-4 units",
-        ("agreement",), lambda: _trio("s", sc.sky(), scale=1e-4)),
+        ("vulkan_only",), check=chk.scale_invariance(1e-4),
+        reason="Mitsuba offsets rays by (1 + max|p|) x 8.9e-5 absolute: at 1e-4 units that is "
+               "most of the scene, so it is no ground truth; the pass is tested against itself "
+               "at scale 1", quick=True),
     StressCase(
-        "scale_1e5", "scale", "the whole scene scaled to 1e5 units", ("agreement",),
-        lambda: _trio("s", sc.sky(), scale=1e5)),
+        "scale_1e5", "scale", "the whole scene scaled to 1e5 units (camera 1.5e6 away)",
+        ("agreement", "vulkan_only"), lambda: sc.spheres("s", sc.rough_trio(), sc.sky(), "scale 1e5", scale=1e5, floor=True),
+        check=chk.scale_invariance(1e5), reason="and against itself at scale 1"),
     StressCase(
-        "offset_1e5", "scale", "the scene 1e5 units from the origin on every axis: ray-origin "
-        "offsetting at a float32 ulp of 0.0078", ("agreement",),
-        lambda: _trio("s", sc.sky(), offset=(1e5, 1e5, 1e5)), quick=True),
+        "offset_1e5", "scale", "three spheres on a floor 1e5 units from the origin on every "
+        "axis (vertices there, float32 ulp 0.0078): ray-origin offsetting must hold", ("agreement", "vulkan_only"),
+        lambda: sc.baked_trio("s", 1e5), check=chk.offset_invariance(1e5),
+        reason="and against the same float32 geometry at the origin", quick=True),
     # ---- accumulation and RNG ------------------------------------------------------------------
     StressCase(
         "long_accumulation_1e5", "accumulation", "10^5 frames of float32 running average, frame "

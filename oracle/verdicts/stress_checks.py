@@ -16,7 +16,7 @@ from scipy.stats import norm
 
 from oracle.stats.image_test import compare_images
 from oracle.verdicts.stress import CheckResult, StressCase
-from oracle.verdicts.stress_scenes import env_sun, rough_trio, sky, spheres
+from oracle.verdicts.stress_scenes import baked_trio, env_sun, rough_trio, sky, spheres
 from scenes import load_scene
 from scenes import procedural as pg
 from scenes.errors import InputError
@@ -98,6 +98,53 @@ def _seed_refused() -> str:
     except InputError as e:
         return f"refused ({e})"
     return "accepted (the shaders' seed is a uint32: it must be refused)"
+
+
+# -- scale and position ---------------------------------------------------------------------------
+
+
+def scale_invariance(scale: float) -> Any:
+    def check(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
+        scaled = spheres(case.name + "_scaled", rough_trio(), sky(), "scaled", scale=scale,
+                         floor=True)
+        unit = spheres(case.name + "_unit", rough_trio(), sky(), "unit", floor=True)
+        return _translated_pair(case, work, alpha, context, scaled, unit, f"scale {scale:g}")
+
+    return check
+
+
+def offset_invariance(offset: float) -> Any:
+    def check(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
+        return _translated_pair(case, work, alpha, context,
+                                baked_trio(case.name + "_far", offset),
+                                baked_trio(case.name + "_near", 0.0), f"offset {offset:g}")
+
+    return check
+
+
+def _translated_pair(case: StressCase, work: Path, alpha: float, context: Any, a_spec: Any,
+                     b_spec: Any, what: str) -> CheckResult:
+    """Two scenes that are one geometry, scaled or translated (camera and znear with it), must
+    give the same image in expectation: A/B. Three spheres on a floor, so a wrong ray-origin
+    offset shows as light leaking into or shadow missing from the contacts."""
+    scenes = []
+    for spec in (a_spec, b_spec):
+        write_scene(spec, work / spec.name)
+        scenes.append(load_scene(work / spec.name / f"{spec.name}.json")[0])
+    k = 16
+    settings = RenderSettings(32, 32, 16, max_bounces=4, seed=0)
+    a, inv_a = render_side(scenes[0], settings, Side([300 + i for i in range(k)], [0] * k),
+                           context)
+    b, inv_b = render_side(scenes[1], settings, Side([400 + i for i in range(k)], [0] * k),
+                           context)
+    p, mdb, ok = ab_test(a, b, alpha)
+    note = (f"{what} vs the same geometry at scale 1 at the origin: A/B p = {p:.3g}, "
+            f"bias {_rel_bias(a, b):+.3f} %, detectable {100 * mdb:.2f} %")
+    return CheckResult(ok, note, p, mdb, _add(inv_a, inv_b))
+
+
+def _rel_bias(a: np.ndarray, b: np.ndarray) -> float:
+    return 100.0 * (float(a.mean()) - float(b.mean())) / float(b.mean())
 
 
 # -- long accumulation -----------------------------------------------------------------------------

@@ -64,7 +64,8 @@ def _spec(name: str, b: GltfBuilder, env: np.ndarray | None, description: str, *
 
 def spheres(name: str, materials: Sequence[MaterialSpec], env: np.ndarray, description: str,
             *, scale: float = 1.0, offset: Sequence[float] = (0.0, 0.0, 0.0),
-            max_bounces: int = 4, validate: dict[str, int] | None = None) -> SceneSpec:
+            max_bounces: int = 4, validate: dict[str, int] | None = None,
+            floor: bool = False) -> SceneSpec:
     """One to four spheres in a row in front of the camera; the whole scene (camera included,
     znear with it) is scaled by ``scale`` and moved by ``offset``: a scale- and position-free
     renderer gives the same image."""
@@ -77,10 +78,40 @@ def spheres(name: str, materials: Sequence[MaterialSpec], env: np.ndarray, descr
         r = scale
         _object(b, f"sphere{i}", pg.uv_sphere(1.0), mat, translation=tuple(o + (x, 0.0, 0.0)),
                 scale=(r, r, r))
+    if floor:  # a floor touching the spheres: contact, where a wrong ray offset leaks or shadows
+        grey = b.add_material(MaterialSpec("floor", base_color=(0.5, 0.5, 0.5, 1.0)))
+        _object(b, "floor", pg.plane(12.0, 12.0), grey, translation=tuple(o + (0.0, -scale, 0.0)),
+                scale=(scale, scale, scale))
     dist = 1.6 * max(n, 2) * scale / math.tan(math.radians(20.0))
-    eye = o + (0.0, 0.0, dist)
+    eye = o + (0.0, 0.4 * dist if floor else 0.0, dist)
     _camera(b, eye, o, 40.0 if n > 1 else 30.0, znear=0.01 * scale)
     return _spec(name, b, env, description, max_bounces=max_bounces, validate=validate)
+
+
+def baked_trio(name: str, offset: float, floor: bool = True) -> SceneSpec:
+    """The three spheres (and a floor under them) with ``offset`` added to every coordinate of
+    the vertices themselves, in float32, and a camera whose position is exact in float32 there.
+    With ``offset`` 0 the scene is built from the same float32 vertices minus the offset (exact:
+    they lie on the float32 grid of the offset), so the two scenes are one geometry, translated;
+    what can differ is only the precision of hits and ray origins far from the origin."""
+    b = GltfBuilder()
+    big = np.float64(1e5)
+
+    def place(mesh: pg.MeshData, shift: Sequence[float]) -> pg.MeshData:
+        world = (mesh.positions.astype(np.float64) + np.asarray(shift) + big).astype(np.float32)
+        pos = world.astype(np.float64) - big + offset  # exact: float32 grid points minus 1e5
+        return pg.MeshData(pos.astype(np.float32), mesh.normals, mesh.uvs, mesh.tangents,
+                           mesh.indices)
+
+    for i, m in enumerate(rough_trio()):
+        _object(b, f"sphere{i}", place(pg.uv_sphere(1.0), ((i - 1) * 2.2, 0.0, 0.0)),
+                b.add_material(m))
+    if floor:
+        grey = b.add_material(MaterialSpec("floor", base_color=(0.5, 0.5, 0.5, 1.0)))
+        _object(b, "floor", place(pg.plane(12.0, 12.0), (0.0, -1.0, 0.0)), grey)
+    eye = np.array([0.0, 1.5, 9.0]) + offset  # 1e5 + 9 and 1e5 + 1.5 are exact in float32
+    _camera(b, eye, np.array([0.0, -0.2, 0.0]) + offset, 40.0)
+    return _spec(name, b, sky(), f"Three spheres on a floor, vertices at {offset:g} + x.")
 
 
 def white(name: str, metallic: float, roughness: float) -> MaterialSpec:
