@@ -102,8 +102,9 @@ class CaseOutcome:
     inf: int = 0
     negative: int = 0
     energy: dict[str, Any] | None = None
-    p_value: float | None = None
+    p_value: float | None = None  # the smallest of the case's tests
     mdb: float | None = None  # smallest relative bias detectable (validate's image level)
+    p_values: dict[str, float] = field(default_factory=dict)  # per test: agreement, vulkan_only
     note: str = ""
     seconds: float = 0.0
     failures: list[str] = field(default_factory=list)
@@ -131,17 +132,28 @@ def write_case_scene(case: StressCase, work: Path) -> Path:
     return folder / f"{case.name}.json"
 
 
-def surface_mask(path: Path, context: Any) -> np.ndarray:
-    """(H, W) bool: pixels whose first hit (1 spp, pixel centre jitter aside) is a surface, at the
-    manifest's validate size."""
+def surface_mask(path: Path, context: Any, spp: int = 16) -> np.ndarray:
+    """(H, W) bool at the manifest's validate size: pixels some camera sample of ``spp`` sees a
+    surface in (the mean of the first hits' normals is not zero)."""
     from vulkan_pt.renderer import PassOptions, Renderer
 
     scene, manifest = load_scene(path)
     v = manifest.validate
-    r = Renderer(scene, RenderSettings(v.width, v.height, 1, max_bounces=0, seed=0),
+    r = Renderer(scene, RenderSettings(v.width, v.height, spp, max_bounces=0, seed=0),
                  PassOptions(max_clamp=0.0), context=context)
-    r.render(1)
+    r.render(spp)
     return np.linalg.norm(r.normal(), axis=-1) > 0
+
+
+def region_mask(surface: np.ndarray, region: str) -> np.ndarray:
+    """Pixels wholly in ``region``: "surface" keeps pixels whose 3x3 neighbourhood all touch a
+    surface, "env" those whose neighbourhood touches none (silhouette pixels mix both)."""
+    from scipy.ndimage import binary_dilation, binary_erosion
+
+    box = np.ones((3, 3), bool)
+    if region == "surface":
+        return binary_erosion(surface, box, border_value=1)
+    return ~binary_dilation(surface, box)
 
 
 def energy_test(check: EnergyCheck, result: ReplicateResult, mask: np.ndarray | None,
@@ -152,7 +164,7 @@ def energy_test(check: EnergyCheck, result: ReplicateResult, mask: np.ndarray | 
     if mask is None:
         per_rep = images.mean(axis=(1, 2, 3))
     else:
-        m = mask if check.region == "surface" else ~mask
+        m = region_mask(mask, check.region)
         if not m.any():
             raise ValueError(f"energy region '{check.region}' is empty")
         per_rep = images[:, m, :].mean(axis=(1, 2))
@@ -177,7 +189,7 @@ def run_case(case: StressCase, work: Path, alpha: float, context: Any,
     out = CaseOutcome(case.name, case.group, case.stresses, list(case.judged_by), passed=False,
                       expected_failure=case.expected_failure, detected=None, alpha=alpha)
     notes: list[str] = []
-    found_bias = False
+    biased: list[str] = []  # the statistical tests that rejected
     if "agreement" in case.judged_by or "energy" in case.judged_by:
         path = write_case_scene(case, work)
         opts = ValidateOptions(max_clamp=case.max_clamp, cache_dir=cache_dir,
@@ -187,9 +199,10 @@ def run_case(case: StressCase, work: Path, alpha: float, context: Any,
             report = validate_scene(path, alpha, opts, context)
             vulkan = report.vulkan
             v = report.verdict
-            out.p_value, out.mdb = float(v.p_value), float(v.rel_mdb_image)
+            out.p_values["agreement"], out.mdb = float(v.p_value), float(v.rel_mdb_image)
             inv = report.shader_invalid
-            found_bias = v.p_value <= alpha or any(v.nonfinite.values())
+            if v.p_value <= alpha or any(v.nonfinite.values()):
+                biased.append(f"agreement p = {v.p_value:.3g}")
             notes.append(f"validate p = {v.p_value:.3g}, bias {100 * v.rel_bias:+.3f} %, "
                          f"detectable {100 * v.rel_mdb_image:.2f} %")
         else:
@@ -207,17 +220,22 @@ def run_case(case: StressCase, work: Path, alpha: float, context: Any,
     if case.check is not None:
         say(f"{case.name}: Vulkan-only check")
         r = case.check(case, work, alpha, context)
-        out.p_value = r.p_value if r.p_value is not None else out.p_value
-        out.mdb = r.mdb if r.mdb is not None else out.mdb
+        if r.p_value is not None:
+            out.p_values["vulkan_only"] = r.p_value
+        out.mdb = r.mdb if out.mdb is None else out.mdb
         for key in ("nan", "inf", "negative"):
             setattr(out, key, getattr(out, key) + int(r.invalid.get(key, 0)))
         out.extra.update(r.extra)
         notes.append(r.note)
         if not r.passed:
-            found_bias = found_bias or r.p_value is not None
-            out.failures.append(r.note)
+            if r.p_value is not None and r.p_value <= alpha:
+                biased.append(f"Vulkan-only A/B p = {r.p_value:.3g}")
+            else:
+                out.failures.append(r.note)
+    out.p_value = min(out.p_values.values()) if out.p_values else None
+    found_bias = bool(biased)
     if found_bias and not case.expected_failure:
-        out.failures.append(f"bias: p = {out.p_value:.3g} <= {alpha:.3g}")
+        out.failures.append(f"bias: {', '.join(biased)} <= {alpha:.3g}")
     if out.nan or out.inf or out.negative:
         out.failures.append(f"shader counted {out.nan} NaN, {out.inf} Inf and {out.negative} "
                             "negative sample(s)")

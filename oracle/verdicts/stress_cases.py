@@ -128,9 +128,12 @@ CASES: tuple[StressCase, ...] = (
         check=chk.scale_invariance(1e5), reason="and against itself at scale 1"),
     StressCase(
         "offset_1e5", "scale", "three spheres on a floor 1e5 units from the origin on every "
-        "axis (vertices there, float32 ulp 0.0078): ray-origin offsetting must hold", ("agreement", "vulkan_only"),
-        lambda: sc.baked_trio("s", 1e5), check=chk.offset_invariance(1e5),
-        reason="and against the same float32 geometry at the origin", quick=True),
+        "axis (vertices there, float32 ulp 0.0078): ray-origin offsetting must hold",
+        ("vulkan_only",), check=chk.offset_invariance(1e5),
+        reason="Mitsuba's spawn_ray offsets origins by (1 + max|p|) x 8.9e-5 = 9 units at 1e5, "
+               "past the spheres' contact gap (validate: Vulkan 4.5 % darker, p = 1e-30): no "
+               "ground truth there; the pass is tested against the same float32 geometry at the "
+               "origin", quick=True),
     # ---- accumulation and RNG ------------------------------------------------------------------
     StressCase(
         "long_accumulation_1e5", "accumulation", "10^5 frames of float32 running average, frame "

@@ -121,7 +121,7 @@ IMAGE_MUTATIONS: tuple[Mutation, ...] = (
        "if (m.emissive_tex >= 0) s.emission *= sample_texture(m.emissive_tex, uv_emit).rgb;", "",
        "the emissive texture is not applied",
        "emissive"),
-    _m("offset_along_ray", CHIT, "vec3 origin = offset_ray(s.position, s.ng);",
+    _m("offset_along_ray", CHIT, "vec3 origin = offset_ray(s.position, s.ng, s.p_error);",
        "vec3 origin = s.position;",
        "continuation and shadow rays start on the surface: self-intersection ('shadow acne')",
        "cornell", "furnace"),

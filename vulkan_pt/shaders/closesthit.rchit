@@ -52,7 +52,7 @@ void main() {
   }
   if (depth >= pc.max_bounces) return;  // the last vertex only adds its emission
 
-  vec3 origin = offset_ray(s.position, s.ng);
+  vec3 origin = offset_ray(s.position, s.ng, s.p_error);
   vec3 direct = vec3(0.0);
   if (HAS_LIGHTS) direct = directional_nee(fr, bp, wo, origin, globals.counts.z);
   if (ENV_NEE) {

@@ -114,23 +114,45 @@ vec3 ensure_normal_consistency(vec3 ns, vec3 ng, vec3 v) {
   return ns;
 }
 
-// Wächter & Binder, "A Fast and Robust Method for Avoiding Self-Intersection" (Ray Tracing
-// Gems, ch. 6): move p along n by a few ulps, scaled with the magnitude of p.
-vec3 offset_ray(vec3 p, vec3 n) {
-  const float origin = 1.0 / 32.0;
-  const float float_scale = 1.0 / 65536.0;
-  const float int_scale = 256.0;
-  ivec3 of_i = ivec3(int_scale * n);
-  vec3 p_i = vec3(intBitsToFloat(floatBitsToInt(p.x) + ((p.x < 0.0) ? -of_i.x : of_i.x)),
-                  intBitsToFloat(floatBitsToInt(p.y) + ((p.y < 0.0) ? -of_i.y : of_i.y)),
-                  intBitsToFloat(floatBitsToInt(p.z) + ((p.z < 0.0) ? -of_i.z : of_i.z)));
-  return vec3(abs(p.x) < origin ? p.x + float_scale * n.x : p_i.x,
-              abs(p.y) < origin ? p.y + float_scale * n.y : p_i.y,
-              abs(p.z) < origin ? p.z + float_scale * n.z : p_i.z);
+// Ray origins leave the surface by the rounding-error bound of the hit point (Pharr, Jakob &
+// Humphreys, PBRT 3rd ed. 3.9): the point is rebuilt from barycentrics, which puts it on the
+// triangle's plane up to gamma(7) sum |b_i v_i| in object space; the instance's affine map adds
+// gamma(3) (|M| |p| + |t|) and grows that bound by |M|. The origin moves twice the bound along
+// the normal (margin for the intersector's own rounding), rounded one ulp further out.
+// Wächter & Binder's fixed 256 ulps, used before, is 2 units at 1e5 from the origin: more than
+// a unit sphere's contact gap with a floor, so shadow rays started past the occluder (+1.8 %,
+// found by vpt stress, docs/stress.md).
+float fp_gamma(float n) {
+  float e = n * 0.5 * 1.1920929e-7;  // n x the unit roundoff 2^-24
+  return e / (1.0 - e);
+}
+
+vec3 hit_point_error(Triangle t, vec3 b, vec3 p_obj, mat4x3 object_to_world) {
+  vec3 e_obj = fp_gamma(7.0) * (abs(b.x * t.v0.position) + abs(b.y * t.v1.position) +
+                                abs(b.z * t.v2.position));
+  mat3 m = mat3(abs(object_to_world[0]), abs(object_to_world[1]), abs(object_to_world[2]));
+  return fp_gamma(3.0) * (m * abs(p_obj) + abs(object_to_world[3])) +
+         (1.0 + fp_gamma(3.0)) * (m * e_obj);
+}
+
+// The next float from x in the direction of dir's sign (x unchanged where dir is 0).
+float next_float_away(float x, float dir) {
+  if (dir == 0.0) return x;
+  if (x == 0.0) return dir > 0.0 ? 1.4e-45 : -1.4e-45;
+  int bits = floatBitsToInt(x);
+  return intBitsToFloat(bits + (((x > 0.0) == (dir > 0.0)) ? 1 : -1));
+}
+
+vec3 offset_ray(vec3 p, vec3 n, vec3 err) {
+  vec3 off = (2.0 * dot(abs(n), err)) * n;
+  vec3 o = p + off;
+  return vec3(next_float_away(o.x, off.x), next_float_away(o.y, off.y),
+              next_float_away(o.z, off.z));
 }
 
 struct Surface {
   vec3 position;
+  vec3 p_error;   // rounding-error bound of position, per component (hit_point_error)
   vec3 ng;        // geometric normal, facing the incoming ray when the side is shaded
   vec3 ns;        // shading normal after ensure_normal_consistency
   vec2 uv;
@@ -150,6 +172,7 @@ Surface make_surface(Triangle t, vec3 bary, mat4x3 object_to_world, mat4x3 world
   s.material = MATERIAL(t.material);
   vec3 p_obj = bary.x * t.v0.position + bary.y * t.v1.position + bary.z * t.v2.position;
   s.position = object_to_world * vec4(p_obj, 1.0);
+  s.p_error = hit_point_error(t, bary, p_obj, object_to_world);
   // Normals transform by the inverse transpose: n^T * WorldToObject. This keeps the outward
   // side of mirrored (negative-determinant) instances, as glTF's winding rule asks.
   mat3 normal_matrix = transpose(mat3(world_to_object));
