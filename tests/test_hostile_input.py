@@ -505,6 +505,20 @@ OPTION_ROWS = [
         lambda _, out: ["mutants", "--only", "shadow_miss_blocks", "--json",
                         str(out / "blocker" / "m.json")], _file_in_place_of_folder, "--json",
         "under the file"),
+    # stress
+    Row("stress:--only-unknown", lambda _, out: ["stress", "--only", "no_such_case"], _no_input,
+        "no_such_case", "no stress case"),
+    Row("stress:--alpha-0", lambda _, out: ["stress", "--alpha", "0"], _no_input, "--alpha 0",
+        "must be finite"),
+    Row("stress:--alpha-nan", lambda _, out: ["stress", "--alpha", "nan"], _no_input,
+        "--alpha nan", "must be finite"),
+    Row("stress:--json-under-a-file",
+        lambda _, out: ["stress", "--only", "env_all_zero", "--json",
+                        str(out / "blocker" / "s.json")], _file_in_place_of_folder, "--json",
+        "under the file"),
+    Row("stress:--out-is-a-file",
+        lambda _, out: ["stress", "--only", "env_all_zero", "-o", str(out / "blocker")],
+        _file_in_place_of_folder, "--out", "exists and is not a folder"),
 ]
 
 ROWS = _scene_rows() + OPTION_ROWS
@@ -620,7 +634,7 @@ def test_hostile_input_is_one_clean_line(row: Row, ws: Workspace, capsys) -> Non
 def test_the_table_covers_every_command_and_is_large() -> None:
     commands = {r.argv(Path("in/scene.gltf"), Path("out"))[0] for r in ROWS}
     assert commands == {"render", "reference", "export", "chi2", "bench", "validate",
-                        "calibrate", "mutants", "converge", "report"}
+                        "calibrate", "mutants", "converge", "report", "stress"}
     assert len(SCENE_CASES) + len(ENV_CASES) + len(OPTION_ROWS) >= 40
     assert len({r.id for r in ROWS}) == len(ROWS)
 

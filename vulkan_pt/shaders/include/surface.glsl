@@ -122,6 +122,9 @@ vec3 ensure_normal_consistency(vec3 ns, vec3 ng, vec3 v) {
 // Wächter & Binder's fixed 256 ulps, used before, is 2 units at 1e5 from the origin: more than
 // a unit sphere's contact gap with a floor, so shadow rays started past the occluder (+1.8 %,
 // found by vpt stress, docs/stress.md).
+const float RAY_OFFSET_MARGIN = 2.0;
+const float RAY_OFFSET_EXTENT_ROUNDOFFS = 16.0;
+
 float fp_gamma(float n) {
   float e = n * 0.5 * 1.1920929e-7;  // n x the unit roundoff 2^-24
   return e / (1.0 - e);
@@ -131,8 +134,14 @@ vec3 hit_point_error(Triangle t, vec3 b, vec3 p_obj, mat4x3 object_to_world) {
   vec3 e_obj = fp_gamma(7.0) * (abs(b.x * t.v0.position) + abs(b.y * t.v1.position) +
                                 abs(b.z * t.v2.position));
   mat3 m = mat3(abs(object_to_world[0]), abs(object_to_world[1]), abs(object_to_world[2]));
-  return fp_gamma(3.0) * (m * abs(p_obj) + abs(object_to_world[3])) +
-         (1.0 + fp_gamma(3.0)) * (m * e_obj);
+  vec3 e = fp_gamma(3.0) * (m * abs(p_obj) + abs(object_to_world[3])) +
+           (1.0 + fp_gamma(3.0)) * (m * e_obj);
+  // The bound above vanishes where the point's coordinates are exact (a floor at y = 0), but
+  // the intersector's own rounding grows with the triangle's extent around the point: a floor
+  // of 16 unit roundoffs (8 ulps) of that extent, in every component.
+  vec3 ext = m * max(max(abs(t.v0.position - p_obj), abs(t.v1.position - p_obj)),
+                     abs(t.v2.position - p_obj));
+  return e + fp_gamma(RAY_OFFSET_EXTENT_ROUNDOFFS) * max(ext.x, max(ext.y, ext.z));
 }
 
 // The next float from x in the direction of dir's sign (x unchanged where dir is 0).
@@ -144,7 +153,7 @@ float next_float_away(float x, float dir) {
 }
 
 vec3 offset_ray(vec3 p, vec3 n, vec3 err) {
-  vec3 off = (2.0 * dot(abs(n), err)) * n;
+  vec3 off = (RAY_OFFSET_MARGIN * dot(abs(n), err)) * n;
   vec3 o = p + off;
   return vec3(next_float_away(o.x, off.x), next_float_away(o.y, off.y),
               next_float_away(o.z, off.z));
