@@ -196,7 +196,10 @@ def run_case(case: StressCase, work: Path, alpha: float, context: Any,
                                shader_dir=shader_dir)
         if "agreement" in case.judged_by:
             say(f"{case.name}: validate against Mitsuba")
-            report = validate_scene(path, alpha, opts, context)
+            # Cases whose surfaces are exactly 0 (B = 0) have no noisy pixel: the relative
+            # figures divide by zero there (the detectable bias is then reported as inf).
+            with np.errstate(divide="ignore", invalid="ignore"):
+                report = validate_scene(path, alpha, opts, context)
             vulkan = report.vulkan
             v = report.verdict
             out.p_values["agreement"], out.mdb = float(v.p_value), float(v.rel_mdb_image)
