@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from oracle.cli.main import main
-from oracle.verdicts.stress import JUDGES, EnergyCheck, energy_test, run_case, test_alpha
+from oracle.verdicts.stress import JUDGES, EnergyCheck, energy_test, per_test_alpha, run_case
 from oracle.verdicts.stress_cases import CASES, by_name
 from vulkan_pt.harness.mutations import Mutation, mutated_shader_dir
 
@@ -54,7 +54,7 @@ def test_an_energy_check_fails_on_a_wrong_expectation() -> None:
 
 
 def test_levels_are_a_sidak_share_of_the_battery() -> None:
-    alpha = test_alpha(1e-3, list(CASES))
+    alpha = per_test_alpha(1e-3, list(CASES))
     n = sum(c.tests() for c in CASES)
     assert 1 - (1 - alpha) ** n == pytest.approx(1e-3, rel=1e-9)
 

@@ -21,7 +21,13 @@ from tqdm import tqdm
 from oracle.cli.common import require, write_json
 from oracle.cli.limits import check_finite
 from oracle.cli.output_paths import check_output_file, check_output_folder
-from oracle.verdicts.stress import BATTERY_ALPHA, CaseOutcome, provenance, run_case, test_alpha
+from oracle.verdicts.stress import (
+    BATTERY_ALPHA,
+    CaseOutcome,
+    per_test_alpha,
+    provenance,
+    run_case,
+)
 from oracle.verdicts.stress_cases import CASES
 from scenes.errors import InputError
 
@@ -81,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
     require("mitsuba", "vpt stress")
     from vulkan_pt.renderer import open_context
 
-    alpha = test_alpha(args.alpha, cases)
+    alpha = per_test_alpha(args.alpha, cases)
     print(f"vpt stress: {len(cases)} case(s), battery level {args.alpha:g} (Šidák: "
           f"{alpha:.3g} per test)", flush=True)
     context = open_context("lavapipe")

@@ -13,10 +13,10 @@ Grid (issue 4): roughness {1e-3, 0.01, 0.05, 0.2, 0.5, 1} x incident theta {0, 3
   Fs / (Fs + 1 - Fs) < 0.01, i.e. Fs < 0.01: no valid glTF material reaches it (white
   dielectrics bottom out at p_spec = 0.04 at normal incidence). Black dielectrics and every
   metal have no diffuse term (c_diff = 0) and sample the specular lobe alone (p_spec = 1); the
-  upper clamp 0.99 is reached by dielectrics whose Fresnel dominates. The lower clamp is exercised with base colour
-  (25, 10, 2), outside glTF's [0, 1] but a legal input of brdf_params. Metals of other colours
-  have the same sampler (p_spec = 1 whatever the colour), so one metal suffices here; the
-  albedo tests use more colours.
+  upper clamp 0.99 is reached by dielectrics whose Fresnel dominates. The lower clamp is
+  exercised with base colour (25, 10, 2), outside glTF's [0, 1] but a legal input of
+  brdf_params. Metals of other colours have the same sampler (p_spec = 1 whatever the colour),
+  so one metal suffices here; the albedo tests use more colours.
 
 Domain and bins (oracle/shader_checks/lobe_domain.py). Mitsuba's SphericalDomain would put a lobe
 of alpha = 1e-4 into one cell, so each point gets a :class:`LobeDomain` centred on its lobe's

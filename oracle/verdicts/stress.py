@@ -114,13 +114,13 @@ class CaseOutcome:
         return {k: v for k, v in self.__dict__.items()}
 
 
-def test_count(cases: list[StressCase]) -> int:
+def count_tests(cases: list[StressCase]) -> int:
     return sum(c.tests() for c in cases)
 
 
-def test_alpha(battery_alpha: float, cases: list[StressCase]) -> float:
+def per_test_alpha(battery_alpha: float, cases: list[StressCase]) -> float:
     """Šidák share of the battery's level for each statistical test of the run."""
-    return sidak(battery_alpha, max(1, test_count(cases)))
+    return sidak(battery_alpha, max(1, count_tests(cases)))
 
 
 def write_case_scene(case: StressCase, work: Path) -> Path:
@@ -175,7 +175,8 @@ def energy_test(check: EnergyCheck, result: ReplicateResult, mask: np.ndarray | 
     bound = check.tolerance + z * se
     error = (abs(measured - check.expected) if check.kind == "equal"
              else measured - check.expected)
-    return {"kind": check.kind, "measured": measured, "expected": check.expected, "tolerance": check.tolerance,
+    return {"kind": check.kind, "measured": measured, "expected": check.expected,
+            "tolerance": check.tolerance,
             "se": se, "z": z, "bound": bound, "error": error, "passed": bool(error <= bound),
             "region": check.region, "why": check.why}
 

@@ -4,6 +4,7 @@ in stress_checks.py, the engine in stress.py. ``quick`` marks the representative
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import partial
 
 from oracle.verdicts import stress_checks as chk
@@ -29,6 +30,11 @@ CONSTANT_TOL = 4 * 2.0**-23
 def _trio(name: str, env, **kw) -> object:
     return sc.spheres(name, sc.rough_trio(), env, "three spheres (diffuse, glossy metal, "
                       "plastic)", **kw)
+
+
+# High-contrast maps need more samples per replicate for the same detectable bias: a 10^6 sun
+# puts a rare-event highlight in the glossy sphere on both sides.
+HDR_BUDGET = sc.budget(spp=128, reference_spp=256)
 
 
 CASES: tuple[StressCase, ...] = (
@@ -88,10 +94,10 @@ CASES: tuple[StressCase, ...] = (
     StressCase(
         "env_sun_1e6_one_texel", "environment", "a one-texel sun at 10^6 times the background "
         "(dynamic range 10^6)", ("agreement",),
-        lambda: _trio("s", sc.env_sun(64, 32, 1, 1e6)), quick=True),
+        lambda: _trio("s", sc.env_sun(64, 32, 1, 1e6), validate=HDR_BUDGET), quick=True),
     StressCase(
         "env_sun_1e6_few_texels", "environment", "a 3x3-texel sun at 10^6 times the background",
-        ("agreement",), lambda: _trio("s", sc.env_sun(64, 32, 3, 1e6))),
+        ("agreement",), lambda: _trio("s", sc.env_sun(64, 32, 3, 1e6), validate=HDR_BUDGET)),
     StressCase(
         "env_all_zero", "environment", "an all-zero map (env NEE switched off): black image",
         ("energy",), lambda: _trio("s", pg.env_uniform(16, 8, (0.0, 0.0, 0.0))),
@@ -113,8 +119,10 @@ CASES: tuple[StressCase, ...] = (
                "the A/B test asks whether the texel index reaches every texel"),
     StressCase(
         "env_hot_poles_and_seam", "environment", "hot texels (10^4 x a dim map) in the pole rows "
-        "and on the u seam", ("agreement",), lambda: _trio("s", sc.env_hot_texels()),
-        quick=True),
+        "and on the u seam (the map turned 180 deg so that the seam is behind the camera: seen "
+        "directly, its texels dominate every replicate's mean through pixel jitter alone)",
+        ("agreement",), lambda: replace(_trio("s", sc.env_hot_texels(), validate=HDR_BUDGET),
+                                        env_rotation_deg=180.0), quick=True),
     # ---- scale and position --------------------------------------------------------------------
     StressCase(
         "scale_1e-4", "scale", "the whole scene (camera, znear) scaled to 1e-4 units",
@@ -124,7 +132,8 @@ CASES: tuple[StressCase, ...] = (
                "at scale 1", quick=True),
     StressCase(
         "scale_1e5", "scale", "the whole scene scaled to 1e5 units (camera 1.5e6 away)",
-        ("agreement", "vulkan_only"), lambda: sc.spheres("s", sc.rough_trio(), sc.sky(), "scale 1e5", scale=1e5, floor=True),
+        ("agreement", "vulkan_only"),
+        lambda: sc.spheres("s", sc.rough_trio(), sc.sky(), "scale 1e5", scale=1e5, floor=True),
         check=chk.scale_invariance(1e5), reason="and against itself at scale 1"),
     StressCase(
         "offset_1e5", "scale", "three spheres on a floor 1e5 units from the origin on every "

@@ -76,14 +76,15 @@ def spheres(name: str, materials: Sequence[MaterialSpec], env: np.ndarray, descr
         mat = b.add_material(m)
         x = (i - (n - 1) / 2) * 2.2 * scale
         r = scale
-        _object(b, f"sphere{i}", pg.uv_sphere(1.0), mat, translation=tuple(o + (x, 0.0, 0.0)),
-                scale=(r, r, r))
+        at = tuple(o + np.array([x, 0.0, 0.0]))
+        _object(b, f"sphere{i}", pg.uv_sphere(1.0), mat, translation=at, scale=(r, r, r))
     if floor:  # a floor touching the spheres: contact, where a wrong ray offset leaks or shadows
         grey = b.add_material(MaterialSpec("floor", base_color=(0.5, 0.5, 0.5, 1.0)))
-        _object(b, "floor", pg.plane(12.0, 12.0), grey, translation=tuple(o + (0.0, -scale, 0.0)),
+        at = tuple(o + np.array([0.0, -scale, 0.0]))
+        _object(b, "floor", pg.plane(12.0, 12.0), grey, translation=at,
                 scale=(scale, scale, scale))
     dist = 1.6 * max(n, 2) * scale / math.tan(math.radians(20.0))
-    eye = o + (0.0, 0.4 * dist if floor else 0.0, dist)
+    eye = o + np.array([0.0, 0.4 * dist if floor else 0.0, dist])
     _camera(b, eye, o, 40.0 if n > 1 else 30.0, znear=0.01 * scale)
     return _spec(name, b, env, description, max_bounces=max_bounces, validate=validate)
 
