@@ -75,11 +75,10 @@ def context():
     return open_context("lavapipe")
 
 
-NAN_NORMALS = Mutation(
-    "nan_shading_normal", "include/surface.glsl",
-    "s.ns = ensure_normal_consistency(n * side, s.ng, v);",
-    "s.ns = normalize(n * side * 0.0);",
-    "shading normals normalised from zero: every shaded sample is NaN", ("stress",))
+NON_FINITE = Mutation(
+    "radiance_sqrt_negative", "reference_view.rgen", "L += throughput * path.radiance;",
+    "L += throughput * path.radiance + vec3(sqrt(-1.0 - path.radiance.x));",
+    "every sample adds the square root of a negative number: NaN", ("stress",))
 RR_NOT_REWEIGHTED = Mutation(
     "rr_survivor_not_reweighted", "reference_view.rgen", "      throughput /= survive;\n", "",
     "roulette survivors are not divided by their survival probability", ("stress",))
@@ -87,13 +86,13 @@ RR_NOT_REWEIGHTED = Mutation(
 
 @pytest.mark.stress
 def test_a_stress_case_fails_on_nan_samples(context, tmp_path: Path) -> None:
-    """The NaN count comes from the shader: a mutant whose shading normals are NaN fails the
-    zero-normals case on its counts, whatever the statistics say."""
+    """The NaN / Inf counts come from the shader: a mutant whose samples are NaN fails the case
+    on its counts (the samples themselves are zeroed in the average)."""
     case = by_name()["zero_normals_tangents"]
-    with mutated_shader_dir(NAN_NORMALS) as shaders:
+    with mutated_shader_dir(NON_FINITE) as shaders:
         out = run_case(case, tmp_path, 1e-4, context, shader_dir=shaders)
     assert not out.passed
-    assert out.nan > 0
+    assert out.nan + out.inf > 0
     assert any("NaN" in f for f in out.failures)
 
 

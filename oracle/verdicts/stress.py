@@ -111,7 +111,21 @@ class CaseOutcome:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
-        return {k: v for k, v in self.__dict__.items()}
+        """Strict JSON: a non-finite figure (the detectable bias of a noiseless image is inf)
+        becomes null, which JSON.parse in the report page can read."""
+        return _finite(dict(self.__dict__))
+
+
+def _finite(x: Any) -> Any:
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    if isinstance(x, np.generic):
+        return _finite(x.item())
+    return x
 
 
 def count_tests(cases: list[StressCase]) -> int:
