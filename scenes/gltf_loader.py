@@ -157,6 +157,21 @@ class _Loader:
     def _error(self, problem: str) -> InputError:
         return InputError(self.path, problem)
 
+    def _repair_zero_normals(self, normals: np.ndarray, positions: np.ndarray,
+                             indices: np.ndarray, label: str) -> np.ndarray:
+        """glTF requires unit normals; a zero-length one would interpolate to a zero shading
+        normal on a triangle whose three are all zero, which both renderers shade black without
+        a NaN ever reaching a sample (found by `vpt stress`). Such vertices take the
+        area-weighted normal, with a warning."""
+        zero = np.linalg.norm(normals.astype(np.float64), axis=1) < 1e-12
+        if not zero.any():
+            return normals
+        self._warn(f"{label}: {int(zero.sum())} zero-length NORMAL(s) replaced by the "
+                   "area-weighted vertex normal")
+        fixed = normals.copy()
+        fixed[zero] = smooth_normals(positions, indices)[zero]
+        return fixed
+
     def _warn(self, message: str) -> None:
         if self.strict:
             raise self._error(f"{message} (strict mode)")
@@ -488,6 +503,8 @@ class _Loader:
         normals = optional("NORMAL", 3)
         if normals is None:
             normals = smooth_normals(positions, indices)
+        else:
+            normals = self._repair_zero_normals(normals, positions, indices, label)
         texcoords = optional("TEXCOORD_0", 2)
         texcoords1 = optional("TEXCOORD_1", 2)
         tangents = optional("TANGENT", 4)

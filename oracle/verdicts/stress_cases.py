@@ -85,8 +85,10 @@ CASES: tuple[StressCase, ...] = (
         "wide) triangles in a mesh", ("agreement",), lambda: sc.degenerate("s", False)),
     StressCase(
         "zero_normals_tangents", "geometry", "zero-length vertex normals and tangents (every "
-        "third vertex) beside degenerate triangles", ("agreement",),
-        lambda: sc.degenerate("s", True), quick=True),
+        "third vertex, and whole triangles of them) beside degenerate triangles",
+        ("agreement", "vulkan_only"), lambda: sc.degenerate("s", True),
+        check=chk.finite_normals, reason="a NaN shading normal renders black without a NaN "
+        "sample, and Mitsuba did the same: only the pass's normal AOV shows it", quick=True),
     StressCase(
         "thin_and_coincident", "geometry", "a slab 1e-5 thick and two coincident quads",
         ("agreement",), lambda: sc.thin_and_coincident("s")),

@@ -236,6 +236,26 @@ def smooth_env(width: int, height: int) -> np.ndarray:
     return (f[..., None] * np.array([1.0, 0.8, 0.6])).astype(np.float32)
 
 
+# -- shading normals -------------------------------------------------------------------------------
+
+
+def finite_normals(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
+    """The first-hit shading normal (the pass's normal AOV) is finite at every pixel of the
+    case's own scene (written by the agreement judge). A NaN shading normal fails every
+    direction test, so the surface renders black without a single NaN sample: the counters
+    cannot see it, the AOV can."""
+    from vulkan_pt.renderer import PassOptions, Renderer
+
+    path = work / case.name / f"{case.name}.json"
+    scene, manifest = load_scene(path)
+    v = manifest.validate
+    r = Renderer(scene, RenderSettings(v.width, v.height, 4, max_bounces=1, seed=0),
+                 PassOptions(max_clamp=0.0), context=context)
+    r.render(4)
+    bad = int(np.count_nonzero(~np.isfinite(r.normal()).all(axis=-1)))
+    return CheckResult(bad == 0, f"{bad} pixel(s) with a non-finite shading normal")
+
+
 # -- the loader's refusals -------------------------------------------------------------------------
 
 

@@ -197,15 +197,18 @@ def degenerate(name: str, zero_normals: bool) -> SceneSpec:
     normals = np.tile((0.0, 0.0, 1.0), (len(pos), 1))
     tangents = np.tile((1.0, 0.0, 0.0, 1.0), (len(pos), 1))
     if zero_normals:
-        normals[::3] = 0.0  # every third vertex
+        normals[::3] = 0.0  # every third vertex,
         tangents[::3, :3] = 0.0
+        normals[: 3 * (n + 1)] = 0.0  # and the first three rows: triangles with none at all
+        tangents[: 3 * (n + 1), :3] = 0.0
     uvs = (pos[:, :2] + 1.0) / 2.0
     mesh = pg.MeshData(pos.astype(np.float32), normals.astype(np.float32),
                        uvs.astype(np.float32), tangents.astype(np.float32),
                        np.array(tris, dtype=np.uint32))
     _object(b, "floor", mesh, mat)
     _camera(b, (0.0, -1.5, 2.5), (0.0, 0.0, 0.0), 50.0)
-    what = "zero-length normals and tangents on every third vertex, " if zero_normals else ""
+    what = ("zero-length normals and tangents (every third vertex and the bottom rows), "
+            if zero_normals else "")
     return _spec(name, b, sky(), f"A grid with {what}zero-area and sliver triangles.")
 
 
