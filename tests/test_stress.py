@@ -122,3 +122,16 @@ def test_the_representative_battery_passes(tmp_path: Path, capsys) -> None:
         assert c["detected"] is (True if c["expected_failure"] else None)
         assert set(c["p_values"]) <= {"agreement", "vulkan_only"}
     assert report["test_alpha"] < report["battery_alpha"]
+
+
+def test_zero_length_normals_are_repaired_with_a_warning(tmp_path: Path) -> None:
+    """Found by the battery: triangles whose three normals are zero shaded black on both
+    renderers without a NaN sample. The loader gives such vertices the area-weighted normal."""
+    from oracle.verdicts.stress import write_case_scene
+    from scenes import load_scene
+
+    path = write_case_scene(by_name()["zero_normals_tangents"], tmp_path)
+    with pytest.warns(UserWarning, match="zero-length NORMAL"):
+        scene, _ = load_scene(path)
+    lengths = np.linalg.norm(scene.meshes[0].normals, axis=1)
+    assert np.allclose(lengths, 1.0, atol=1e-6)
