@@ -82,7 +82,10 @@ CASES: tuple[StressCase, ...] = (
         "occluding", ("agreement",), lambda: sc.back_faces("s")),
     StressCase(
         "degenerate_triangles", "geometry", "zero-area (repeated, collinear) and sliver (1e-7 "
-        "wide) triangles in a mesh", ("agreement",), lambda: sc.degenerate("s", False)),
+        "wide) triangles in a mesh", ("agreement", "vulkan_only"),
+        lambda: sc.degenerate("s", False), check=chk.finite_normals,
+        reason="a zero-area hit would have a NaN geometric normal, which renders black without "
+        "a NaN sample: only the normal AOV shows it"),
     StressCase(
         "zero_normals_tangents", "geometry", "zero-length vertex normals and tangents (every "
         "third vertex, and whole triangles of them) beside degenerate triangles",
