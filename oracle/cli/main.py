@@ -24,6 +24,7 @@ from oracle.cli import (
     mutants,
     render,
     report,
+    stress,
     validate,
 )
 from oracle.cli.common import (
@@ -36,7 +37,7 @@ from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError
 
 COMMANDS = (render, bench, chi2, checks, mitsuba, validate, calibrate, mutants, coverage,
-            converge, report)
+            converge, report, stress)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):
