@@ -533,6 +533,9 @@ OPTION_ROWS = [
     Row("stress:--out-is-a-file",
         lambda _, out: ["stress", "--only", "env_all_zero", "-o", str(out / "blocker")],
         _file_in_place_of_folder, "--out", "exists and is not a folder"),
+    Row("stress:--shader-dir-missing",
+        lambda _, out: ["stress", "--shader-dir", str(out / "no-shaders")], _no_input,
+        "no-shaders", "--shader-dir is not a folder"),
 ]
 
 ROWS = _scene_rows() + OPTION_ROWS

@@ -144,6 +144,16 @@ def test_index_shows_the_mis_and_alias_table_checks(report):
         assert f'data-src="checks.json#/checks/{i}/worst"' in section
 
 
+def test_index_shows_the_stiff_case_table(report):
+    stress = json.loads((report / "stress.json").read_text())
+    html = (report / "index.html").read_text()
+    section = html.split("<h2>Stiff and extreme cases")[1].split("<h2>")[0]
+    assert stress["quick"] and stress["cases"]
+    for i, case in enumerate(stress["cases"]):
+        assert case["name"] in section
+        assert f'data-src="stress.json#/cases/{i}/nan"' in section
+
+
 def test_converge_json_shows_the_biases_it_must(report):
     c = json.loads((report / "converge" / "converge.json").read_text())["scenes"][0]
     raw, den = c["curves"]["vulkan"], c["curves"]["vulkan_denoised"]
@@ -163,7 +173,7 @@ def test_converge_json_shows_the_biases_it_must(report):
 def test_a_second_run_reuses_the_files(report, capsys):
     code = main(["report", str(SCENES / "default.json"), "--quick", "-o", str(report)])
     out = capsys.readouterr().out
-    assert code == 0 and out.count("is up to date") == 5
+    assert code == 0 and out.count("is up to date") == 6
 
 
 def _chromium(*args: str, tmp: Path) -> subprocess.CompletedProcess:

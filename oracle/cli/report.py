@@ -1,6 +1,7 @@
 """`vpt report`: the HTML convergence report. Runs the commands whose JSON the folder lacks
-(validate, converge, calibrate, chi2; mutants on request) into it, then builds the pages from
-those files only (oracle/report). A step is run again when its recorded request differs.
+(validate, converge, calibrate, chi2, checks, stress; mutants on request) into it, then builds
+the pages from those files only (oracle/report). A step is run again when its recorded
+request differs.
 
 Exit status: 0 the report was written (whatever the verdicts), 2 bad input, 3 no device.
 """
@@ -15,7 +16,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from oracle.cli import calibrate, checks, chi2, converge, mutants, validate
+from oracle.cli import calibrate, checks, chi2, converge, mutants, stress, validate
 from oracle.cli.common import write_json
 from oracle.cli.output_paths import check_output_folder
 from oracle.report import data as files
@@ -24,7 +25,7 @@ from scenes import load_scene
 from scenes.errors import InputError
 
 QUICK_SCENES = ("default", "cornell")  # `make run` and CI: two scenes at CI size
-STEPS = ("validate", "converge", "calibrate", "chi2", "checks", "mutants")
+STEPS = ("validate", "converge", "calibrate", "chi2", "checks", "stress", "mutants")
 # Points whose chi-square tables the index shows as heat maps (in the quick slice, too).
 CHI2_SHOWN = ("diffuse,theta=30", "specular,theta=60,r=0.5", "combined,theta=60,r=0.5,m=0,orange")
 STAMP = "steps.json"
@@ -37,7 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=(
             "Write an HTML report (index.html and one page per scene, images and plots "
             "embedded, works offline) from the JSON and EXR files of vpt validate, converge, "
-            "calibrate, chi2 and mutants in the output folder; the commands whose files are "
+            "calibrate, chi2, checks, stress and mutants in the output folder; the commands "
+            "whose files are "
             "missing (or were made for another request) are run first."
         ),
     )
@@ -49,7 +51,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", type=Path, default=Path("reports/out"),
                    help="report folder (default reports/out)")
     p.add_argument("--quick", action="store_true", help="CI size for every step")
-    p.add_argument("--steps", default="validate,converge,calibrate,chi2,checks",
+    p.add_argument("--steps", default="validate,converge,calibrate,chi2,checks,stress",
                    help="comma-separated steps to run when their files are missing "
                         f"(of {','.join(STEPS)}; default all but mutants)")
     p.add_argument("--with-mutants", action="store_true", help="also run the defect catalogue")
@@ -83,6 +85,7 @@ def _commands(args: argparse.Namespace, scenes: list[Path]) -> dict[str, list[st
         "chi2": ["chi2", *samples, *shader, "--json", str(out / files.CHI2),
                  "--dump-dir", str(out / files.CHI2_TABLES_DIR), "--keep-tables", *CHI2_SHOWN],
         "checks": ["checks", *shader, "--json", str(out / files.CHECKS)],
+        "stress": ["stress", *quick, *shader, "--json", str(out / files.STRESS)],
         "mutants": ["mutants", "--level", "image", "--json", str(out / files.MUTANTS)],
     }
 
@@ -92,7 +95,7 @@ def _vpt(argv: list[str]) -> int:
     (one line, exit 2 or 3), so a failed step stops the report."""
     parser = argparse.ArgumentParser(prog="vpt")
     sub = parser.add_subparsers(dest="command", required=True)
-    for command in (validate, converge, calibrate, chi2, checks, mutants):
+    for command in (validate, converge, calibrate, chi2, checks, stress, mutants):
         command.register(sub)
     args = parser.parse_args(argv)
     return int(args.handler(args) or 0)
@@ -101,7 +104,7 @@ def _vpt(argv: list[str]) -> int:
 def _output_of(step: str) -> str:
     return {"validate": files.VALIDATE, "converge": files.CONVERGE,
             "calibrate": files.CALIBRATE, "chi2": files.CHI2, "checks": files.CHECKS,
-            "mutants": files.MUTANTS}[step]
+            "stress": files.STRESS, "mutants": files.MUTANTS}[step]
 
 
 def _stamps(out: Path) -> dict[str, Any]:

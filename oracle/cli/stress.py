@@ -47,6 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the representative part CI runs (the pytest marker 'stress')")
     p.add_argument("--alpha", type=float, default=BATTERY_ALPHA,
                    help=f"family-wise level over the run's tests (default {BATTERY_ALPHA})")
+    p.add_argument("--shader-dir", type=Path, help="stress these shaders (default: built-in)")
     p.set_defaults(handler=run)
 
 
@@ -78,6 +79,8 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.json, "--json")
     if args.out is not None:
         check_output_folder(args.out, "--out")
+    if args.shader_dir is not None and not args.shader_dir.is_dir():
+        raise InputError(args.shader_dir, "--shader-dir is not a folder")
     cases = _select(args)
     if args.list:
         for c in cases:
@@ -97,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
         work = args.out if args.out is not None else Path(tmp)
         work.mkdir(parents=True, exist_ok=True)
         for case in tqdm(cases, unit="case", file=sys.stderr, leave=False):
-            o = run_case(case, work, alpha, context,
+            o = run_case(case, work, alpha, context, shader_dir=args.shader_dir,
                          progress=lambda m: tqdm.write(f"  {m}", file=sys.stderr))
             outcomes.append(o)
             tqdm.write(_row(o))
@@ -118,6 +121,7 @@ def run(args: argparse.Namespace) -> int:
             "battery_alpha": args.alpha, "test_alpha": alpha, "tests": sum(c.tests() for c in
                                                                             cases),
             "quick": bool(args.quick), "seconds": seconds, "passed": not failed,
+            "shader_dir": str(args.shader_dir) if args.shader_dir else "built-in",
             "provenance": {**provenance(), "command": "vpt " + " ".join(sys.argv[1:])},
             "cases": [o.to_json() for o in outcomes],
         })

@@ -17,6 +17,7 @@ CALIBRATE = "calibrate.json"
 CHI2 = "chi2.json"
 CHI2_TABLES_DIR = "chi2_tables"  # observed / expected tables (.npz) of kept and failing points
 CHECKS = "checks.json"
+STRESS = "stress.json"
 MUTANTS = "mutants.json"
 PROVENANCE = "provenance.json"
 MAPS_DIR = "maps"
@@ -75,6 +76,7 @@ class ReportData:
     calibrate: Ref | None = None
     chi2: Ref | None = None
     checks: Ref | None = None
+    stress: Ref | None = None
     mutants: Ref | None = None
     provenance: Ref | None = None
     missing: list[str] = field(default_factory=list)
@@ -111,7 +113,7 @@ class ReportData:
 def load(root: Path) -> ReportData:
     data = ReportData(Path(root))
     for attr, name in (("validate", VALIDATE), ("converge", CONVERGE), ("calibrate", CALIBRATE),
-                       ("chi2", CHI2), ("checks", CHECKS), ("mutants", MUTANTS),
+                       ("chi2", CHI2), ("checks", CHECKS), ("stress", STRESS), ("mutants", MUTANTS),
                        ("provenance", PROVENANCE)):
         path = data.root / name
         if path.is_file():

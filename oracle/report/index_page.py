@@ -1,6 +1,6 @@
 """The index page: a badge per scene, the calibration, the chi-square grid (p-values over it,
 observed against expected for kept and failing points), the MIS and alias-table checks, the
-defect catalogue and the provenance of the run."""
+stiff-case table, the defect catalogue and the provenance of the run."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ from oracle.report.data import (
     CHI2_TABLES_DIR,
     MUTANTS,
     PROVENANCE,
+    STRESS,
     VALIDATE,
     Ref,
     ReportData,
@@ -177,6 +178,41 @@ def checks_section(data: ReportData) -> str:
             + source(CHECKS))
 
 
+def stress_section(data: ReportData) -> str:
+    title = "Stiff and extreme cases"
+    if data.stress is None:
+        return f"<h2>{title}</h2>" + _not_run(
+            "The stiff-case table", STRESS, "vpt stress --json DIR/stress.json")
+    recs = list(data.stress["cases"])
+    failed = sum(not r.value["passed"] for r in recs)
+    rows = []
+    for r in recs:
+        d = r.value
+        status = ("ok" if d["passed"] else "<b>FAIL</b>") + (
+            " (expected failure, detected)" if d["expected_failure"] and d["detected"] else "")
+        energy = r.get("energy")
+        e = (f'{num(energy["measured"], ".6g")} vs {num(energy["expected"], ".6g")}'
+             if energy is not None and energy.value is not None else "–")
+        rows.append((status, esc(d["name"]), esc(d["group"]), esc(" + ".join(d["judged_by"])),
+                     num(r["p_value"]), num(r["mdb"], ".2f", 100, " %"),
+                     f'{num(r["nan"], "d")} / {num(r["inf"], "d")} / {num(r["negative"], "d")}',
+                     e, esc(d["stresses"])))
+    run = "the representative part (--quick)" if data.stress.value["quick"] else "every case"
+    return (f"<h2>{title} {badge(failed == 0)}</h2>"
+            f"<p>{len(recs) - failed} of {len(recs)} cases pass ({esc(run)}; "
+            f"{num(data.stress['tests'], 'd')} tests at family level "
+            f"{num(data.stress['battery_alpha'], 'g')}, Šidák "
+            f"{num(data.stress['test_alpha'], '.3g')} each). <i>agreement</i> is "
+            "<code>vpt validate</code> against Mitsuba; <i>energy</i> a closed form; "
+            "<i>vulkan_only</i> an A/B test of the pass against itself where Mitsuba cannot "
+            "be the judge (docs/stress.md says why). "
+            "Expected failures are power demonstrations: they pass when the bias is detected.</p>"
+            + table(["", "case", "group", "judged by", "p-value", "detectable bias",
+                     "NaN / Inf / negative", "energy", "what it stresses"], rows,
+                    numeric=(4, 5, 6))
+            + source(STRESS))
+
+
 def mutants_section(data: ReportData) -> str:
     if data.mutants is None:
         return "<h2>Defect catalogue</h2>" + _not_run(
@@ -256,5 +292,6 @@ def index_page(data: ReportData) -> str:
                    + ", ".join(f"<code>{esc(m)}</code>" for m in data.missing) + ".</p>")
     body = ("<h1>vpt report: is the Vulkan path tracer unbiased?</h1>" + missing
             + scenes_section(data) + calibration_section(data) + chi2_section(data)
-            + checks_section(data) + mutants_section(data) + provenance_section(data))
+            + checks_section(data) + stress_section(data) + mutants_section(data)
+            + provenance_section(data))
     return page("vpt report", body)

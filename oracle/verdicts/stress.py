@@ -75,7 +75,8 @@ class StressCase:
     judged_by: tuple[str, ...]  # a subset of JUDGES
     scene: Callable[[], SceneSpec] | None = None
     energy: EnergyCheck | None = None
-    # Vulkan-only: a function (case, work folder, level, context) -> CheckResult, and why
+    # Vulkan-only: a function (case, work folder, level, context, shader_dir) -> CheckResult,
+    # and why
     # Mitsuba cannot judge it.
     check: Callable[[StressCase, Path, float, Any], CheckResult] | None = None
     reason: str = ""
@@ -237,7 +238,7 @@ def run_case(case: StressCase, work: Path, alpha: float, context: Any,
                                     f"{e['error']:.3g} > {e['bound']:.3g}")
     if case.check is not None:
         say(f"{case.name}: Vulkan-only check")
-        r = case.check(case, work, alpha, context)
+        r = case.check(case, work, alpha, context, shader_dir)
         if r.p_value is not None:
             out.p_values["vulkan_only"] = r.p_value
         out.mdb = r.mdb if out.mdb is None else out.mdb

@@ -73,7 +73,8 @@ def _add(total: dict[str, int], more: dict[str, int]) -> dict[str, int]:
 # -- RNG range -------------------------------------------------------------------------------------
 
 
-def rng_wrap(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
+def rng_wrap(case: StressCase, work: Path, alpha: float, context: Any,
+             shader_dir: Path | None = None) -> CheckResult:
     """Render seeds and frame seeds straddling 2^31 and 2^32 (the accumulation's frame seed wraps
     mid-run) against ordinary ones: the same expectation, so A/B must pass."""
     scene = _trio_scene(work, case.name)
@@ -82,8 +83,10 @@ def rng_wrap(case: StressCase, work: Path, alpha: float, context: Any) -> CheckR
     half = k // 2
     seeds_a = [(1 << 31) - half // 2 + i for i in range(half)] + [U32 - 1 - i for i in range(half)]
     frames_a = [(1 << 31) - spp // 2] * half + [U32 - spp // 2] * half
-    a, inv_a = render_side(scene, settings, Side(seeds_a, frames_a), context)
-    b, inv_b = render_side(scene, settings, Side([1000 + i for i in range(k)], [0] * k), context)
+    a, inv_a = render_side(scene, settings,
+                           Side(seeds_a, frames_a), context, shader_dir)
+    b, inv_b = render_side(scene, settings,
+                           Side([1000 + i for i in range(k)], [0] * k), context, shader_dir)
     p, mdb, ok = ab_test(a, b, alpha)
     bad_seed = _seed_refused()
     note = (f"seeds 2^31-4..2^31+3 and 2^32-8..2^32-1, frame seeds wrapping mid-accumulation vs "
@@ -104,26 +107,30 @@ def _seed_refused() -> str:
 
 
 def scale_invariance(scale: float) -> Any:
-    def check(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
+    def check(case: StressCase, work: Path, alpha: float, context: Any,
+              shader_dir: Path | None = None) -> CheckResult:
         scaled = spheres(case.name + "_scaled", rough_trio(), sky(), "scaled", scale=scale,
                          floor=True)
         unit = spheres(case.name + "_unit", rough_trio(), sky(), "unit", floor=True)
-        return _translated_pair(case, work, alpha, context, scaled, unit, f"scale {scale:g}")
+        return _translated_pair(case, work, alpha, context, scaled, unit, f"scale {scale:g}",
+                                shader_dir)
 
     return check
 
 
 def offset_invariance(offset: float) -> Any:
-    def check(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
+    def check(case: StressCase, work: Path, alpha: float, context: Any,
+              shader_dir: Path | None = None) -> CheckResult:
         return _translated_pair(case, work, alpha, context,
                                 baked_trio(case.name + "_far", offset),
-                                baked_trio(case.name + "_near", 0.0), f"offset {offset:g}")
+                                baked_trio(case.name + "_near", 0.0), f"offset {offset:g}",
+                                shader_dir)
 
     return check
 
 
 def _translated_pair(case: StressCase, work: Path, alpha: float, context: Any, a_spec: Any,
-                     b_spec: Any, what: str) -> CheckResult:
+                     b_spec: Any, what: str, shader_dir: Path | None = None) -> CheckResult:
     """Two scenes that are one geometry, scaled or translated (camera and znear with it), must
     give the same image in expectation: A/B. Three spheres on a floor, so a wrong ray-origin
     offset shows as light leaking into or shadow missing from the contacts."""
@@ -133,10 +140,10 @@ def _translated_pair(case: StressCase, work: Path, alpha: float, context: Any, a
         scenes.append(load_scene(work / spec.name / f"{spec.name}.json")[0])
     k = 16
     settings = RenderSettings(32, 32, 16, max_bounces=4, seed=0)
-    a, inv_a = render_side(scenes[0], settings, Side([300 + i for i in range(k)], [0] * k),
-                           context)
-    b, inv_b = render_side(scenes[1], settings, Side([400 + i for i in range(k)], [0] * k),
-                           context)
+    a, inv_a = render_side(scenes[0], settings, Side([300 + i for i in range(k)], [0] * k), context,
+                           shader_dir)
+    b, inv_b = render_side(scenes[1], settings, Side([400 + i for i in range(k)], [0] * k), context,
+                           shader_dir)
     p, mdb, ok = ab_test(a, b, alpha)
     note = (f"{what} vs the same geometry at scale 1 at the origin: A/B p = {p:.3g}, "
             f"bias {_rel_bias(a, b):+.3f} %, detectable {100 * mdb:.2f} %")
@@ -151,14 +158,15 @@ def _rel_bias(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def long_accumulation(frames: int) -> Any:
-    def check(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
-        return _long_accumulation(case, work, alpha, context, frames)
+    def check(case: StressCase, work: Path, alpha: float, context: Any,
+              shader_dir: Path | None = None) -> CheckResult:
+        return _long_accumulation(case, work, alpha, context, frames, shader_dir)
 
     return check
 
 
 def _long_accumulation(case: StressCase, work: Path, alpha: float, context: Any,
-                       frames: int) -> CheckResult:
+                       frames: int, shader_dir: Path | None = None) -> CheckResult:
     """One 8x8 render of ``frames`` samples per pixel (float32 running mean, frame seed started
     at 2^32 - frames / 2 so it wraps) against 16 independent 256-spp replicates. The corner
     pixels see the constant env directly, every sample exactly 1: their running mean must stay
@@ -173,13 +181,14 @@ def _long_accumulation(case: StressCase, work: Path, alpha: float, context: Any,
     scene, _ = load_scene(work / name / f"{name}.json")
     size, short, k = 8, 256, 16
     settings = RenderSettings(size, size, frames, max_bounces=3, seed=7)
-    r = Renderer(scene, settings, PassOptions(max_clamp=0.0), context=context)
+    r = Renderer(scene, settings, PassOptions(max_clamp=0.0, shader_dir=shader_dir),
+                 context=context)
     r.raw.frame_seed = U32 - frames // 2
     stats = r.render(frames)
     long_img = r.accumulation().astype(np.float64)
     inv = {k2: getattr(stats, f"{k2}_samples") for k2 in ("nan", "inf", "negative")}
     b, inv_b = render_side(scene, RenderSettings(size, size, short, max_bounces=3, seed=0),
-                           Side([5000 + i for i in range(k)], [0] * k), context)
+                           Side([5000 + i for i in range(k)], [0] * k), context, shader_dir)
     env_px = np.linalg.norm(r.normal(), axis=-1) == 0
     drift = float(np.abs(long_img[env_px] - 1.0).max()) if env_px.any() else float("nan")
     a_stat = float(long_img.mean())
@@ -209,7 +218,8 @@ DRIFT_TOLERANCE = 16 * 2.0**-23
 # -- an 8k x 4k map --------------------------------------------------------------------------------
 
 
-def env_8k(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
+def env_8k(case: StressCase, work: Path, alpha: float, context: Any,
+           shader_dir: Path | None = None) -> CheckResult:
     """An 8192 x 4096 map (2^25 texels, more than a float's 24 bits can index) against a 64 x 32
     map of the same smooth function, each texel holding the function at its lookup point: equal
     expectations up to bilinear interpolation (relative error <= 1e-3 at 64 x 32, below the
@@ -220,10 +230,10 @@ def env_8k(case: StressCase, work: Path, alpha: float, context: Any) -> CheckRes
     scene_big.env = EnvMap(smooth_env(8192, 4096), None, 1.0, 0.0)
     spp, k = 16, 16
     settings = RenderSettings(16, 16, spp, max_bounces=2, seed=0)
-    a, inv_a = render_side(scene_big, settings, Side([100 + i for i in range(k)], [0] * k),
-                           context)
-    b, inv_b = render_side(scene_small, settings, Side([200 + i for i in range(k)], [0] * k),
-                           context)
+    a, inv_a = render_side(scene_big, settings,
+                           Side([100 + i for i in range(k)], [0] * k), context, shader_dir)
+    b, inv_b = render_side(scene_small, settings,
+                           Side([200 + i for i in range(k)], [0] * k), context, shader_dir)
     p, mdb, ok = ab_test(a, b, alpha)
     note = f"8192x4096 vs 64x32 map of one function: A/B p = {p:.3g}, detectable {100 * mdb:.2f} %"
     return CheckResult(ok, note, p, mdb, _add(inv_a, inv_b))
@@ -239,7 +249,8 @@ def smooth_env(width: int, height: int) -> np.ndarray:
 # -- shading normals -------------------------------------------------------------------------------
 
 
-def finite_normals(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
+def finite_normals(case: StressCase, work: Path, alpha: float, context: Any,
+                   shader_dir: Path | None = None) -> CheckResult:
     """The first-hit shading normal (the pass's normal AOV) is finite at every pixel of the
     case's own scene (written by the agreement judge). A NaN shading normal fails every
     direction test, so the surface renders black without a single NaN sample: the counters
@@ -250,7 +261,8 @@ def finite_normals(case: StressCase, work: Path, alpha: float, context: Any) -> 
     scene, manifest = load_scene(path)
     v = manifest.validate
     r = Renderer(scene, RenderSettings(v.width, v.height, 4, max_bounces=1, seed=0),
-                 PassOptions(max_clamp=0.0), context=context)
+                 PassOptions(max_clamp=0.0, shader_dir=shader_dir),
+                 context=context)
     r.render(4)
     bad = int(np.count_nonzero(~np.isfinite(r.normal()).all(axis=-1)))
     return CheckResult(bad == 0, f"{bad} pixel(s) with a non-finite shading normal")
@@ -259,7 +271,8 @@ def finite_normals(case: StressCase, work: Path, alpha: float, context: Any) -> 
 # -- the loader's refusals -------------------------------------------------------------------------
 
 
-def tiny_env(case: StressCase, work: Path, alpha: float, context: Any) -> CheckResult:
+def tiny_env(case: StressCase, work: Path, alpha: float, context: Any,
+             shader_dir: Path | None = None) -> CheckResult:
     """1x1 and 1x2 maps: the loader refuses maps below 2x2 with one line (docs/design.md,
     Hostile input): align-corners in v needs two rows. The check is that the refusal is an
     InputError naming the file and the size, not a crash or a silent constant."""
