@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from oracle.cli.bench import sphere_mesh
+from oracle.bench.scaling import sphere_mesh
 from scenes.model import Camera, EnvMap, Instance, Material, Scene
 from scenes.settings import RenderSettings
 from vulkan_pt import _core

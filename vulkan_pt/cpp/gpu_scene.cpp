@@ -47,8 +47,11 @@ uint32_t GpuScene::add_mesh(const float* vertices, uint32_t vertex_count, const 
   Mesh m;
   m.material = material;
   m.vertex_count = vertex_count;
+  const auto t_order = std::chrono::steady_clock::now();
   std::vector<uint32_t> sorted(indices, indices + size_t(triangle_count) * 3);
   sort_triangles_morton(vertices, VERTEX_FLOATS, sorted.data(), triangle_count);
+  order_seconds_ +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_order).count();
   const size_t vbytes = size_t(vertex_count) * VERTEX_FLOATS * sizeof(float);
   const VkBufferUsageFlags geom_usage =
       kStorageUsage | VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR;
@@ -129,7 +132,9 @@ void GpuScene::set_environment(const float* rgb, uint32_t width, uint32_t height
                                const double* weights) {
   require_not_built("set_environment");
   const size_t n = size_t(width) * height;
+  const auto t0 = std::chrono::steady_clock::now();
   const AliasTable t = build_alias_table(weights, n);
+  alias_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<device::EnvAliasEntry> packed(n);
   for (size_t i = 0; i < n; ++i) packed[i] = {t.q[i], t.alias[i], t.pmf[i]};
   env_rgb_ = storage_buffer(*ctx_, rgb, n * 3 * sizeof(float));

@@ -66,6 +66,8 @@ class GpuScene {
 
   // ---- introspection ----
   double blas_build_seconds() const { return blas_seconds_; }
+  double blas_order_seconds() const { return order_seconds_; }  // host-side triangle sort
+  double alias_build_seconds() const { return alias_seconds_; }  // the env alias table (host)
   uint64_t triangle_count() const { return triangles_; }  // instanced
 
  private:
@@ -92,6 +94,8 @@ class GpuScene {
   uint32_t env_width_ = 0, env_height_ = 0;
   uint64_t triangles_ = 0;
   double blas_seconds_ = 0.0;
+  double order_seconds_ = 0.0;
+  double alias_seconds_ = 0.0;
 
   std::vector<Mesh> meshes_;
   std::vector<Instance> instances_;

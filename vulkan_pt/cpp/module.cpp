@@ -175,6 +175,8 @@ NB_MODULE(_core, m) {
       .def("build", &vpt::GpuScene::build)
       .def_prop_ro("env_weight_total", &vpt::GpuScene::env_weight_total)
       .def_prop_ro("blas_build_seconds", &vpt::GpuScene::blas_build_seconds)
+      .def_prop_ro("blas_order_seconds", &vpt::GpuScene::blas_order_seconds)
+      .def_prop_ro("alias_build_seconds", &vpt::GpuScene::alias_build_seconds)
       .def_prop_ro("triangle_count", &vpt::GpuScene::triangle_count);
 
   nb::class_<vpt::ReferenceViewPass>(m, "ReferenceViewPass")
@@ -233,7 +235,8 @@ NB_MODULE(_core, m) {
       .def("features", &vpt::ReferenceViewPass::features)
       .def("stages", &vpt::ReferenceViewPass::stages)
       .def("sbt_regions", &vpt::ReferenceViewPass::sbt_regions)
-      .def_prop_ro("recursion_depth", &vpt::ReferenceViewPass::recursion_depth);
+      .def_prop_ro("recursion_depth", &vpt::ReferenceViewPass::recursion_depth)
+      .def_prop_ro("pipeline_seconds", &vpt::ReferenceViewPass::pipeline_seconds);
 
   m.def(
       "build_alias_table",

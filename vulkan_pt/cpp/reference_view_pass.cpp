@@ -196,7 +196,9 @@ void ReferenceViewPass::ensure_pipeline() {
   if (scene_->has_alpha()) desc.any_hit = shaders_.any_hit;
   desc.specialization = spec;
   desc.max_recursion_depth = 2;  // raygen -> closest-hit -> shadow ray
+  const auto t0 = std::chrono::steady_clock::now();
   pipeline_ = rhi::RayTracingPipeline(*ctx_, layout_, desc);
+  pipeline_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   pipeline_spec_ = spec;
 }
 

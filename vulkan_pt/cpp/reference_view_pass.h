@@ -103,6 +103,7 @@ class ReferenceViewPass {
   std::vector<std::string> stages() const;
   std::map<std::string, std::array<uint64_t, 3>> sbt_regions() const;  // offset, stride, size
   uint32_t recursion_depth() const;
+  double pipeline_seconds() const { return pipeline_seconds_; }  // creation, summed over variants
   const GpuScene& scene() const { return *scene_; }
   std::shared_ptr<const GpuScene> shared_scene() const { return scene_; }
 
@@ -132,6 +133,7 @@ class ReferenceViewPass {
   bool force_reset_ = true;
   uint32_t sample_count_ = 0;
   uint32_t frame_seed_ = 0;
+  double pipeline_seconds_ = 0.0;
 };
 
 }  // namespace vpt

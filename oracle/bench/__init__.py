@@ -1,0 +1,1 @@
+"""Benchmarks: the Vulkan pass against Mitsuba, its traversal limit, one-time costs."""
