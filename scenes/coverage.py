@@ -181,10 +181,16 @@ def _bounces(n: int) -> Callable[[SceneFacts], bool]:
 
 TEXTURE_SLOTS = ("base_color_texture", "metallic_roughness_texture", "normal_texture",
                  "emissive_texture")
-SPEC_CONSTANTS = ("HAS_ENV", "ENV_NEE", "HAS_LIGHTS", "HAS_TEXTURES", "HAS_ALPHA", "USE_PCG")
+SPEC_CONSTANTS = ("HAS_ENV", "ENV_NEE", "HAS_LIGHTS", "HAS_TEXTURES", "HAS_ALPHA", "USE_PCG",
+                  "WRITE_AUX")
 _PCG_GAP = ("vpt validate renders with the Sobol sampler only: neither ValidateOptions nor the "
             "manifest schema names a sampler (USE_PCG=1 is rendered by "
             "tests/vulkan_pt/test_render_smoke.py, not compared with Mitsuba)")
+_AUX_GAP = ("vpt validate's replicates skip the aux albedo / normal images (OIDN's guides), "
+            "which add nothing to the radiance; WRITE_AUX=1 is rendered by vpt render and "
+            "tests/vulkan_pt/test_render_smoke.py, and tests/vulkan_pt/test_accumulation.py "
+            "compares the radiance of both")
+_GAPS = {"USE_PCG": _PCG_GAP, "WRITE_AUX": _AUX_GAP}  # constants no validate scene sets to 1
 
 def _seen_texture_refs(f: SceneFacts) -> list[TextureRef]:
     refs = []
@@ -201,9 +207,9 @@ def _vertex_colours(f: SceneFacts) -> bool:
 
 
 FEATURES: list[Feature] = [
-    *(_spec(c, v) if (c, v) != ("USE_PCG", True) else
-      Feature("spec USE_PCG=1", "specialization constant USE_PCG compiled as true",
-              lambda f: f.spec["USE_PCG"], ("spec:USE_PCG=1",), gap=_PCG_GAP)
+    *(_spec(c, v) if not (v and c in _GAPS) else
+      Feature(f"spec {c}=1", f"specialization constant {c} compiled as true",
+              lambda f, c=c: f.spec[c], (f"spec:{c}=1",), gap=_GAPS[c])
       for c in SPEC_CONSTANTS for v in (False, True)),
     *(Feature(f"path length {n}", f"max_bounces = {n} with a surface in camera", _bounces(n))
       for n in (1, 2, 3)),

@@ -22,6 +22,7 @@ from vulkan_pt.shader_compiler import ShaderSet, compile_shader_set
 
 SAMPLERS = ("sobol", "pcg")
 TECHNIQUES = ("mis", "nee", "bsdf")
+PRIMITIVE_ORDERS = ("median", "morton")
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,14 @@ class PassOptions:
     # "nee" (light sampling alone), "bsdf" (BRDF sampling alone). All three are unbiased:
     # the technique decomposition compares each with Mitsuba and with the others.
     technique: str = "mis"
+    # How triangles and instances are submitted to the BVH builder, which on lavapipe makes a
+    # balanced tree in submission order: "median" (recursive median cuts along the longest axis,
+    # the tree that builder can make best) or "morton" (the Morton curve). Images are the same
+    # either way (tests/vulkan_pt/test_morton_order.py); only traversal speed differs.
+    primitive_order: str = "median"
+    # Write the aux albedo / normal images (OIDN's guides, the EXR's extra layers); off, the
+    # raygen skips their loads and stores (WRITE_AUX). Radiance is the same either way.
+    aux: bool = True
 
 
 @dataclass
@@ -103,6 +112,8 @@ class Renderer:
             raise ValueError(f"sampler must be one of {SAMPLERS}")
         if self.options.technique not in TECHNIQUES:
             raise ValueError(f"technique must be one of {TECHNIQUES}")
+        if self.options.primitive_order not in PRIMITIVE_ORDERS:
+            raise ValueError(f"primitive_order must be one of {PRIMITIVE_ORDERS}")
         if self.scene.camera is None:
             raise ValueError("the scene has no camera")
         core = _core()
@@ -127,7 +138,9 @@ class Renderer:
     def _upload_scene(self, core: ModuleType) -> Any:
         """The scene's GPU resources (a _core.GpuScene), built; the pass only binds them."""
         scene = self.scene
-        g = core.GpuScene(self.context)
+        order = (core.PrimitiveOrder.MORTON if self.options.primitive_order == "morton"
+                 else core.PrimitiveOrder.MEDIAN_SPLIT)
+        g = core.GpuScene(self.context, order)
         for mesh in scene.meshes:
             g.add_mesh(
                 gpu_scene.pack_vertices(mesh),
@@ -180,6 +193,7 @@ class Renderer:
         )
         ps.seed = settings.seed
         ps.accumulate = self.options.accumulate
+        ps.aux = self.options.aux
         self._pass.settings = ps
         lights = gpu_scene.pack_lights(self.scene) if self.directional_lights else np.zeros(0)
         self._pass.set_lights(np.ascontiguousarray(lights, dtype=np.float32))

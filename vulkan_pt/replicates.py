@@ -27,7 +27,8 @@ def render_replicates(
     NaN / Inf / negative samples as counted in the shader)."""
     if replicates < 2:
         raise ValueError("a variance needs at least 2 replicates")
-    options = options or PassOptions(max_clamp=0.0)
+    # Replicates are read for radiance only: no aux albedo / normal writes.
+    options = replace(options or PassOptions(max_clamp=0.0), aux=False)
     seeds = replicate_seeds(settings.seed, replicates, "vulkan")
     renderer = Renderer(scene, replace(settings, seed=seeds[0]), options, context=context)
     images, seconds, total = [], [], RenderStats()

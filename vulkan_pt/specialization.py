@@ -14,11 +14,13 @@ from scenes.settings import RenderSettings
 from vulkan_pt.gpu_scene import env_sampling_weights
 
 # constant_id order of shaders/include/bindings.glsl
-CONSTANTS = ("HAS_ENV", "ENV_NEE", "HAS_LIGHTS", "HAS_TEXTURES", "HAS_ALPHA", "USE_PCG")
+CONSTANTS = ("HAS_ENV", "ENV_NEE", "HAS_LIGHTS", "HAS_TEXTURES", "HAS_ALPHA", "USE_PCG",
+             "WRITE_AUX")
 
 
 class _Options(Protocol):  # vulkan_pt.renderer.PassOptions, without importing the renderer
     sampler: str
+    aux: bool
 
 
 def specialization(scene: Scene, settings: RenderSettings, options: _Options) -> dict[str, bool]:
@@ -36,4 +38,5 @@ def specialization(scene: Scene, settings: RenderSettings, options: _Options) ->
         "HAS_ALPHA": any(scene.materials[m.material].alpha_mode != AlphaMode.OPAQUE
                          for m in scene.meshes),
         "USE_PCG": options.sampler == "pcg",
+        "WRITE_AUX": options.aux,
     }

@@ -40,6 +40,7 @@ def sphere_mesh(triangles: int) -> Mesh:
 @dataclass(frozen=True)
 class BlasPoint:
     triangles: int
+    order: str  # the primitive order submitted (PassOptions.primitive_order)
     order_s: float  # host: the triangle ordering before the build
     build_s: float  # vkCmdBuildAccelerationStructuresKHR, submitted and waited for
     total_s: float  # order + build
@@ -66,14 +67,19 @@ def _core():
     return _core
 
 
-def blas_point(context, triangles: int) -> BlasPoint:
+ORDERS = ("median", "morton")
+
+
+def blas_point(context, triangles: int, order: str = "median") -> BlasPoint:
     from vulkan_pt.gpu_scene import pack_vertices
 
+    core = _core()
+    kind = core.PrimitiveOrder.MORTON if order == "morton" else core.PrimitiveOrder.MEDIAN_SPLIT
     mesh = sphere_mesh(triangles)
-    g = _core().GpuScene(context)
+    g = core.GpuScene(context, kind)
     g.add_mesh(pack_vertices(mesh), np.ascontiguousarray(mesh.indices), 0, True)
-    order, build = float(g.blas_order_seconds), float(g.blas_build_seconds)
-    return BlasPoint(len(mesh.indices), order, build, order + build)
+    sort, build = float(g.blas_order_seconds), float(g.blas_build_seconds)
+    return BlasPoint(len(mesh.indices), order, sort, build, sort + build)
 
 
 def alias_point(context, width: int, height: int) -> AliasPoint:
@@ -96,9 +102,10 @@ def alias_point(context, width: int, height: int) -> AliasPoint:
 
 
 def blas_scaling(context, counts: Iterable[int], bar=None) -> list[BlasPoint]:
+    """Each count with each primitive order (the default first)."""
     out = []
     for n in counts:
-        out.append(blas_point(context, n))
+        out += [blas_point(context, n, order) for order in ORDERS]
         if bar is not None:
             bar.update(1)
     return out

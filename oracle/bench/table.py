@@ -55,8 +55,8 @@ def one_time_table(scenes: list[dict[str, Any]]) -> str:
 def scaling_table(blas: list[dict[str, Any]], alias: list[dict[str, Any]]) -> str:
     parts = []
     if blas:
-        parts.append(_rows(["triangles", "order s", "build s", "total s"], [
-            [str(b["triangles"]), _f(b["order_s"], ".4f"), _f(b["build_s"], ".4f"),
+        parts.append(_rows(["triangles", "order", "order s", "build s", "total s"], [
+            [str(b["triangles"]), b["order"], _f(b["order_s"], ".4f"), _f(b["build_s"], ".4f"),
              _f(b["total_s"], ".4f")] for b in blas]))
     if alias:
         parts.append(_rows(["env map", "weights s", "alias s", "total s"], [

@@ -40,6 +40,7 @@ class WorkerSpec:
     device: str = "lavapipe"
     mitsuba_variant: str = "llvm_ad_rgb"
     shader_dir: str | None = None  # the Vulkan stages (the bare side: its staged folder)
+    aux: bool = False  # the aux albedo / normal writes (replicates never read them)
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -73,7 +74,7 @@ class VulkanSide:
         from vulkan_pt.renderer import PassOptions, Renderer
 
         self.scene, self.settings = scene_settings(spec)
-        options = PassOptions(max_clamp=0.0, device=spec.device,
+        options = PassOptions(max_clamp=0.0, device=spec.device, aux=spec.aux,
                               shader_dir=Path(spec.shader_dir) if spec.shader_dir else None)
         t0 = time.perf_counter()
         self.r = Renderer(self.scene, self.settings, options)

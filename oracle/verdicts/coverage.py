@@ -15,7 +15,8 @@ from scenes.settings import RenderSettings
 
 def validate_spec(scene: Scene, manifest: Manifest) -> dict[str, bool]:
     """The constants under validate's settings: plan_scene's RenderSettings from the budget and
-    the manifest, and PassOptions' default (Sobol) sampler."""
+    the manifest, PassOptions' default (Sobol) sampler, and no aux writes (replicates never
+    write the aux images: vulkan_pt.replicates)."""
     from vulkan_pt.renderer import PassOptions
     from vulkan_pt.specialization import specialization
 
@@ -23,7 +24,7 @@ def validate_spec(scene: Scene, manifest: Manifest) -> dict[str, bool]:
     settings = RenderSettings(width=b.width if b else 64, height=b.height if b else 64,
                               spp=b.spp if b else 32, max_bounces=manifest.max_bounces,
                               seed=MASTER_SEED, directional_lights=manifest.directional_lights)
-    return specialization(scene, settings, PassOptions())
+    return specialization(scene, settings, PassOptions(aux=False))
 
 
 def collect(paths: Sequence[Path] | None = None) -> list[SceneFacts]:

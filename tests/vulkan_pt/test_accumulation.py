@@ -86,3 +86,18 @@ def test_settings_and_light_changes_reset(vk_context, cornell):
     r.set_environment_transform(30.0, 1.0)  # env rotation counts even without an env map
     r.render(1)
     assert r.sample_count == 1
+
+
+def test_aux_writes_leave_the_radiance_bit_identical(vk_context, default_scene):
+    """WRITE_AUX off (replicates, benchmarks) skips the albedo / normal images only."""
+    scene, manifest = default_scene
+    settings = small_settings(manifest, 24, 24)
+    images = []
+    for aux in (True, False):
+        r = Renderer(scene, settings, PassOptions(aux=aux), context=vk_context)
+        r.render(8)
+        assert r.pipeline_info()["features"]["WRITE_AUX"] == aux
+        images.append(r.accumulation())
+        if aux:
+            assert np.abs(r.albedo()).max() > 0
+    np.testing.assert_array_equal(images[0], images[1])

@@ -48,3 +48,27 @@ def test_rendering_does_not_depend_on_submission_order(vk_context):
         images.append(r.accumulation())
     assert images[0].max() > 0
     np.testing.assert_allclose(images[0], images[1], rtol=1e-5, atol=1e-6)
+
+
+def test_median_split_order_cuts_along_the_longest_axis():
+    """The first ceil(n / 2) points (lavapipe's left child) lie on one side of the cut along
+    the longest axis, recursively at the root's children too."""
+    rng = np.random.default_rng(3)
+    c = (rng.random((1001, 3)) * [4.0, 1.0, 2.0]).astype(np.float32)  # x is the longest axis
+    order = _core.median_split_order(np.ascontiguousarray(c))
+    np.testing.assert_array_equal(np.sort(order), np.arange(len(c)))
+    left, right = c[order[:501]], c[order[501:]]
+    assert left[:, 0].max() <= right[:, 0].min()
+    axis = int(np.argmax(np.ptp(left, axis=0)))  # the left child's own cut: 251 | 250
+    assert left[:251, axis].max() <= left[251:, axis].min()
+
+
+def test_rendering_is_the_same_in_either_primitive_order(vk_context):
+    images = []
+    for order in ("median", "morton"):
+        r = Renderer(scene_with(sphere_mesh(20_000)), RenderSettings(width=32, height=32, spp=4),
+                     PassOptions(max_clamp=0.0, primitive_order=order), context=vk_context)
+        r.render(4)
+        images.append(r.accumulation())
+    assert images[0].max() > 0
+    np.testing.assert_allclose(images[0], images[1], rtol=1e-5, atol=1e-6)

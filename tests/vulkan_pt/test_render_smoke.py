@@ -68,6 +68,7 @@ def test_features_leave_out_what_the_scene_does_not_need(vk_context, cornell, de
         "HAS_TEXTURES": False,
         "HAS_ALPHA": False,
         "USE_PCG": False,
+        "WRITE_AUX": True,
     }
     assert "anyhit" not in r.pipeline_info()["stages"]  # no any-hit stage in opaque scenes
     scene, manifest = default_scene

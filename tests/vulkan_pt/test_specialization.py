@@ -18,7 +18,7 @@ SCENES = Path(__file__).resolve().parents[2] / "scenes"
 @pytest.mark.parametrize("path", sorted(SCENES.glob("*.json")), ids=lambda p: p.stem)
 def test_python_rule_matches_the_pass(vk_context, path):
     scene, manifest = load_scene(path)
-    for options in (PassOptions(), PassOptions(sampler="pcg")):
+    for options in (PassOptions(), PassOptions(sampler="pcg"), PassOptions(aux=False)):
         settings = small_settings(manifest, 8, 8)
         r = Renderer(scene, settings, options, context=vk_context)
         assert specialization(scene, settings, options) == r.pipeline_info()["features"]

@@ -27,7 +27,8 @@ VkSamplerAddressMode gltf_wrap(uint32_t mode) {
 
 }  // namespace
 
-GpuScene::GpuScene(std::shared_ptr<rhi::Context> ctx) : ctx_(std::move(ctx)) {
+GpuScene::GpuScene(std::shared_ptr<rhi::Context> ctx, PrimitiveOrder order)
+    : ctx_(std::move(ctx)), order_(order) {
   // Placeholders so every binding is valid even when the scene has no environment.
   env_rgb_ = storage_buffer(*ctx_, nullptr, 0);
   env_alias_ = storage_buffer(*ctx_, nullptr, 0);
@@ -49,7 +50,7 @@ uint32_t GpuScene::add_mesh(const float* vertices, uint32_t vertex_count, const 
   m.vertex_count = vertex_count;
   const auto t_order = std::chrono::steady_clock::now();
   std::vector<uint32_t> sorted(indices, indices + size_t(triangle_count) * 3);
-  sort_triangles_morton(vertices, VERTEX_FLOATS, sorted.data(), triangle_count);
+  sort_triangles(vertices, VERTEX_FLOATS, sorted.data(), triangle_count, order_);
   order_seconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_order).count();
   const size_t vbytes = size_t(vertex_count) * VERTEX_FLOATS * sizeof(float);
@@ -148,7 +149,7 @@ void GpuScene::set_environment(const float* rgb, uint32_t width, uint32_t height
 void GpuScene::build() {
   require_not_built("build()");
   if (!materials_) throw std::logic_error("set_materials before build()");
-  // TLAS instances in Morton order of their bounds' centres; the custom index keeps the
+  // TLAS instances in the scene's order of their bounds' centres; the custom index keeps the
   // original instance index so that shading data stays addressable.
   std::vector<float> centres;
   for (const auto& inst : instances_) {
@@ -159,7 +160,9 @@ void GpuScene::build() {
                         t[r * 4 + 2] * m.bounds_centre[2] + t[r * 4 + 3]);
     }
   }
-  const auto order = morton_order(centres.data(), instances_.size());
+  const auto order = order_ == PrimitiveOrder::MedianSplit
+                         ? median_split_order(centres.data(), instances_.size())
+                         : morton_order(centres.data(), instances_.size());
   std::vector<VkAccelerationStructureInstanceKHR> vk_instances;
   for (uint32_t k : order) {
     const auto& inst = instances_[k];

@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "morton.h"
 #include "rhi/accel.h"
 #include "rhi/context.h"
 #include "rhi/resources.h"
@@ -23,7 +24,9 @@ struct TextureDesc {
 
 class GpuScene {
  public:
-  explicit GpuScene(std::shared_ptr<rhi::Context> ctx);
+  // `order`: how triangles and instances are submitted to the builder (the tree lavapipe makes).
+  explicit GpuScene(std::shared_ptr<rhi::Context> ctx,
+                    PrimitiveOrder order = PrimitiveOrder::MedianSplit);
 
   // ---- uploads (before build()) ----
   // vertices: n x VERTEX_FLOATS floats (host_device.h); indices: m x 3. Returns the mesh id.
@@ -87,6 +90,7 @@ class GpuScene {
   uint32_t push_texture(rhi::Image image, const TextureDesc& desc);  // sampler + bookkeeping
 
   std::shared_ptr<rhi::Context> ctx_;
+  PrimitiveOrder order_;
   bool built_ = false;
   bool has_alpha_ = false;
   bool has_env_ = false;

@@ -106,13 +106,18 @@ NB_MODULE(_core, m) {
       .def_rw("sampler", &vpt::PassSettings::sampler)
       .def_rw("seed", &vpt::PassSettings::seed)
       .def_rw("accumulate", &vpt::PassSettings::accumulate)
-      .def_rw("nee_only", &vpt::PassSettings::nee_only);
+      .def_rw("nee_only", &vpt::PassSettings::nee_only)
+      .def_rw("aux", &vpt::PassSettings::aux);
+
+  nb::enum_<vpt::PrimitiveOrder>(m, "PrimitiveOrder")
+      .value("MORTON", vpt::PrimitiveOrder::Morton)
+      .value("MEDIAN_SPLIT", vpt::PrimitiveOrder::MedianSplit);
 
   nb::class_<vpt::GpuScene>(m, "GpuScene")
-      .def(nb::new_([](std::shared_ptr<rhi::Context> ctx) {
-             return std::make_shared<vpt::GpuScene>(std::move(ctx));
+      .def(nb::new_([](std::shared_ptr<rhi::Context> ctx, vpt::PrimitiveOrder order) {
+             return std::make_shared<vpt::GpuScene>(std::move(ctx), order);
            }),
-           "context"_a)
+           "context"_a, "order"_a = vpt::PrimitiveOrder::MedianSplit)
       .def(
           "add_mesh",
           [](vpt::GpuScene& sc, CArray<float> vertices, CArray<uint32_t> indices,
@@ -274,7 +279,17 @@ NB_MODULE(_core, m) {
         const size_t n = points.shape(0);
         return to_numpy(vpt::morton_order(points.data(), n), {n});
       },
-      "points"_a, "The permutation the BLAS/TLAS builds submit primitives in (Morton order)");
+      "points"_a, "Permutation by the Morton code of the points (PrimitiveOrder.MORTON)");
+  m.def(
+      "median_split_order",
+      [](CArray<float> points) {
+        if (points.ndim() != 2 || points.shape(1) != 3) {
+          throw std::invalid_argument("points must be (N, 3) float32");
+        }
+        const size_t n = points.shape(0);
+        return to_numpy(vpt::median_split_order(points.data(), n), {n});
+      },
+      "points"_a, "Permutation by recursive median cuts (PrimitiveOrder.MEDIAN_SPLIT)");
 
   nb::class_<vpt::ComputeKernel>(m, "ComputeKernel")
       .def(nb::new_([](std::shared_ptr<rhi::Context> ctx, nb::bytes spirv, uint32_t buffers,

@@ -49,8 +49,48 @@ std::vector<uint32_t> morton_order(const float* points, size_t n) {
   return order;
 }
 
-void sort_triangles_morton(const float* positions, size_t stride, uint32_t* indices,
-                           size_t triangle_count) {
+std::vector<uint32_t> median_split_order(const float* points, size_t n) {
+  struct Point {
+    float c[3];
+    uint32_t index;
+  };
+  std::vector<Point> p(n);
+  for (size_t i = 0; i < n; ++i) {
+    p[i] = {{points[3 * i], points[3 * i + 1], points[3 * i + 2]}, static_cast<uint32_t>(i)};
+  }
+  std::vector<std::pair<size_t, size_t>> ranges{{0, n}};  // [begin, end), an explicit stack
+  while (!ranges.empty()) {
+    const auto [b, e] = ranges.back();
+    ranges.pop_back();
+    if (e - b <= 2) continue;  // a node of two leaves: their order changes nothing
+    float lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::numeric_limits<float>::max();
+      hi[a] = std::numeric_limits<float>::lowest();
+    }
+    for (size_t i = b; i < e; ++i) {
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], p[i].c[a]);
+        hi[a] = std::max(hi[a], p[i].c[a]);
+      }
+    }
+    int axis = 0;
+    for (int a = 1; a < 3; ++a) {
+      if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+    }
+    const size_t mid = b + (e - b + 1) / 2;  // the builder's left child: ceil(count / 2)
+    std::nth_element(p.begin() + b, p.begin() + mid, p.begin() + e,
+                     [axis](const Point& x, const Point& y) { return x.c[axis] < y.c[axis]; });
+    ranges.push_back({b, mid});
+    ranges.push_back({mid, e});
+  }
+  std::vector<uint32_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = p[i].index;
+  return order;
+}
+
+void sort_triangles(const float* positions, size_t stride, uint32_t* indices,
+                    size_t triangle_count, PrimitiveOrder kind) {
   std::vector<float> centroids(triangle_count * 3);
   for (size_t t = 0; t < triangle_count; ++t) {
     for (int a = 0; a < 3; ++a) {
@@ -59,7 +99,9 @@ void sort_triangles_morton(const float* positions, size_t stride, uint32_t* indi
       centroids[3 * t + a] = s / 3.0f;
     }
   }
-  const auto order = morton_order(centroids.data(), triangle_count);
+  const auto order = kind == PrimitiveOrder::MedianSplit
+                         ? median_split_order(centroids.data(), triangle_count)
+                         : morton_order(centroids.data(), triangle_count);
   std::vector<uint32_t> sorted(triangle_count * 3);
   for (size_t t = 0; t < triangle_count; ++t) {
     for (int k = 0; k < 3; ++k) sorted[3 * t + k] = indices[3 * size_t(order[t]) + k];

@@ -44,7 +44,7 @@ bool PassSettings::operator==(const PassSettings& o) const {
   return width == o.width && height == o.height && max_bounces == o.max_bounces &&
          max_clamp == o.max_clamp && env_sampling == o.env_sampling &&
          directional_lights == o.directional_lights && sampler == o.sampler && seed == o.seed &&
-         accumulate == o.accumulate && nee_only == o.nee_only;
+         accumulate == o.accumulate && nee_only == o.nee_only && aux == o.aux;
 }
 
 bool FrameInputs::operator==(const FrameInputs& o) const {
@@ -176,13 +176,15 @@ std::vector<uint32_t> ReferenceViewPass::specialization() const {
       sc.texture_count() > 0 ? 1u : 0u,                                  // HAS_TEXTURES
       sc.has_alpha() ? 1u : 0u,                                          // HAS_ALPHA
       s.sampler == SamplerKind::Pcg ? 1u : 0u,                           // USE_PCG
+      s.aux ? 1u : 0u,                                                   // WRITE_AUX
   };
 }
 
 std::map<std::string, uint32_t> ReferenceViewPass::features() const {
   const auto spec = specialization();
   return {{"HAS_ENV", spec[0]},      {"ENV_NEE", spec[1]},   {"HAS_LIGHTS", spec[2]},
-          {"HAS_TEXTURES", spec[3]}, {"HAS_ALPHA", spec[4]}, {"USE_PCG", spec[5]}};
+          {"HAS_TEXTURES", spec[3]}, {"HAS_ALPHA", spec[4]}, {"USE_PCG", spec[5]},
+          {"WRITE_AUX", spec[6]}};
 }
 
 void ReferenceViewPass::ensure_pipeline() {

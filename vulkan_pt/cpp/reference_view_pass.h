@@ -34,6 +34,9 @@ struct PassSettings {
   // true: the environment by light sampling alone (PASS_FLAG_NEE_ONLY), for the technique
   // decomposition; false: MIS when env sampling is on, BRDF sampling alone when it is off.
   bool nee_only = false;
+  // false: the aux albedo / normal images (OIDN's guides) are not written (WRITE_AUX off):
+  // replicates and benchmarks never read them.
+  bool aux = true;
   bool operator==(const PassSettings& o) const;
   bool operator!=(const PassSettings& o) const { return !(*this == o); }
 };

@@ -17,6 +17,7 @@ layout(constant_id = 2) const bool HAS_LIGHTS = false;    // directional lights 
 layout(constant_id = 3) const bool HAS_TEXTURES = false;  // any texture fetch at all
 layout(constant_id = 4) const bool HAS_ALPHA = false;     // MASK / BLEND geometry (any-hit)
 layout(constant_id = 5) const bool USE_PCG = false;       // PCG sampler instead of Sobol
+layout(constant_id = 6) const bool WRITE_AUX = true;      // aux albedo / normal images
 
 #include "host_device.h"
 
