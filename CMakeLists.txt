@@ -18,6 +18,7 @@ add_library(vpt_rhi STATIC
   vulkan_pt/cpp/rhi/resources.cpp
   vulkan_pt/cpp/rhi/accel.cpp
   vulkan_pt/cpp/rhi/pipeline.cpp
+  vulkan_pt/cpp/rhi/pipeline_cache.cpp
   vulkan_pt/cpp/rhi/descriptors.cpp)
 target_include_directories(vpt_rhi PUBLIC vulkan_pt/cpp)
 target_link_libraries(vpt_rhi PUBLIC Vulkan::Vulkan)

@@ -3,6 +3,7 @@ the accumulation / albedo / normal as float32 arrays, plus statistics."""
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -19,6 +20,7 @@ from vulkan_pt.camera import camera_matrices
 from vulkan_pt.errors import DeviceError
 from vulkan_pt.sampler import blue_noise_offsets_u32, blue_noise_texture, sobol_direction_numbers
 from vulkan_pt.shader_compiler import ShaderSet, compile_shader_set
+from vulkan_pt.shader_compiler import cache_dir as spirv_cache_dir
 
 SAMPLERS = ("sobol", "pcg")
 TECHNIQUES = ("mis", "nee", "bsdf")
@@ -92,12 +94,31 @@ def _core():
     return _core
 
 
-def open_context(device: str = "lavapipe", validation: bool = False):
-    """A Vulkan context, or DeviceError (CLI exit code 3) when no usable device is there."""
+def pipeline_cache_file(context) -> Path:
+    """The VkPipelineCache file of this device and driver, beside the SPIR-V cache (the driver
+    also checks the data's header itself and ignores another driver's)."""
+    key = hashlib.sha256(f"{context.device_name}|{context.driver_name}".encode()).hexdigest()
+    return spirv_cache_dir().parent / "pipelines" / f"{key[:24]}.bin"
+
+
+def open_context(device: str = "lavapipe", validation: bool = False,
+                 pipeline_cache: bool = True):
+    """A Vulkan context, or DeviceError (CLI exit code 3) when no usable device is there.
+    ``pipeline_cache``: create pipelines through the on-disk VkPipelineCache (lavapipe then skips
+    most of the pipeline's compilation in a later process); a cache folder that cannot be
+    written only costs that time."""
     try:
-        return _core().Context(device, validation)
+        ctx = _core().Context(device, validation)
     except (RuntimeError, ValueError) as e:  # no device, no ray tracing, no validation layer
         raise DeviceError(f"cannot open Vulkan device '{device}': {e}") from e
+    if pipeline_cache:
+        path = pipeline_cache_file(ctx)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            return ctx
+        ctx.use_pipeline_cache(str(path))
+    return ctx
 
 
 @dataclass

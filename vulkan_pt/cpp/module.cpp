@@ -89,7 +89,12 @@ NB_MODULE(_core, m) {
       .def_prop_ro("validation_messages",
                    [](const rhi::Context& c) { return c.validation_log().messages; })
       .def_prop_ro("max_recursion_depth",
-                   [](const rhi::Context& c) { return c.rt_props().max_recursion_depth; });
+                   [](const rhi::Context& c) { return c.rt_props().max_recursion_depth; })
+      .def("use_pipeline_cache", &rhi::Context::use_pipeline_cache, "path"_a,
+           "Create pipelines through a VkPipelineCache kept in the file `path`")
+      .def_prop_ro("pipeline_cache_loaded_bytes", [](const rhi::Context& c) {
+        return c.pipeline_cache() ? c.pipeline_cache()->loaded_bytes() : size_t(0);
+      });
 
   nb::enum_<vpt::SamplerKind>(m, "SamplerKind")
       .value("SOBOL", vpt::SamplerKind::Sobol)

@@ -113,9 +113,15 @@ Context::Context(const std::string& device, bool validation) {
 
 Context::~Context() { release(); }
 
+void Context::use_pipeline_cache(const std::string& path) {
+  pipeline_cache_.reset();
+  pipeline_cache_ = std::make_unique<PipelineCache>(device_, path);
+}
+
 void Context::release() {
   if (device_) {
     vkDeviceWaitIdle(device_);
+    pipeline_cache_.reset();
     if (fence_) vkDestroyFence(device_, fence_, nullptr);
     if (command_pool_) vkDestroyCommandPool(device_, command_pool_, nullptr);
     vkDestroyDevice(device_, nullptr);

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "pipeline_cache.h"
+
 namespace rhi {
 
 struct RtFunctions {
@@ -61,6 +63,10 @@ class Context {
 
   uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags want) const;
 
+  // Pipelines are created through a cache kept in `path` (a file; created when missing).
+  void use_pipeline_cache(const std::string& path);
+  const PipelineCache* pipeline_cache() const { return pipeline_cache_.get(); }
+
   // Records with `record` into a fresh primary command buffer, submits it and waits.
   void submit_and_wait(const std::function<void(VkCommandBuffer)>& record) const;
 
@@ -73,6 +79,7 @@ class Context {
   void pick_physical_device(const std::string& device);
   void create_device();
 
+  std::unique_ptr<PipelineCache> pipeline_cache_;  // destroyed before the device (release())
   VkInstance instance_ = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT debug_messenger_ = VK_NULL_HANDLE;
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;

@@ -121,8 +121,11 @@ RayTracingPipeline::RayTracingPipeline(const Context& ctx, const PipelineLayout&
   ci.pGroups = groups.data();
   ci.maxPipelineRayRecursionDepth = desc.max_recursion_depth;
   ci.layout = layout.handle();
-  VK_CHECK(ctx.rt().create_rt_pipelines(device_, VK_NULL_HANDLE, VK_NULL_HANDLE, 1, &ci, nullptr,
-                                        &pipeline_));
+  const PipelineCache* cache = ctx.pipeline_cache();
+  VK_CHECK(ctx.rt().create_rt_pipelines(device_, VK_NULL_HANDLE,
+                                        cache ? cache->handle() : VK_NULL_HANDLE, 1, &ci,
+                                        nullptr, &pipeline_));
+  if (cache) cache->save();
   try {
     build_sbt(ctx, static_cast<uint32_t>(groups.size()));
   } catch (...) {
