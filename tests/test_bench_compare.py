@@ -28,7 +28,7 @@ def figures(tmp_path_factory: pytest.TempPathFactory) -> dict:
         code = main(["bench", "--compare", "--scenes", "cornell", "alpha", "--size", str(SIZE),
                      "--spp", str(SPP), "--replicates", str(REPLICATES), "--rounds",
                      str(ROUNDS), "--reference-spp", "8", "--blas-counts", "1000", "4000",
-                     "--alias-sizes", "64x32", "--json", str(tmp / "b.json")])
+                     "--alias-sizes", "64x32", "--before", "--json", str(tmp / "b.json")])
     finally:
         mp.undo()
     assert code == 0
@@ -57,8 +57,10 @@ def test_every_side_renders_the_same_paths(figures: dict) -> None:
         assert {s["paths"] for s in sides.values()} == {paths}
         assert sides["mitsuba"]["rays"] is None  # Mitsuba counts no rays
         max_rays = 2 * scene["settings"]["max_bounces"] + 1  # camera + bounce + shadow per vertex
-        for name in ("vulkan", "bare"):
+        for name in ("vulkan", "baseline", "bare"):
             assert paths <= sides[name]["rays"] <= paths * max_rays
+        # the baseline renders the same paths with the same numbers: the same rays
+        assert sides["baseline"]["rays"] == sides["vulkan"]["rays"]
 
 
 def test_ratios_are_quotients(figures: dict) -> None:
@@ -82,6 +84,9 @@ def test_equal_error_time_follows_from_the_variance(figures: dict) -> None:
             assert close(e["time_to_target_s"],
                          e["rel_variance"] * e["seconds"] / e["target_relmse"])
         assert "equal_error" not in scene["sides"]["bare"]
+        assert close(scene["ratios"]["paths_per_second_vulkan_over_baseline"],
+                     scene["sides"]["vulkan"]["paths_per_second"]
+                     / scene["sides"]["baseline"]["paths_per_second"])
 
 
 def test_memory_and_one_time_costs_are_reported(figures: dict) -> None:

@@ -48,6 +48,7 @@ class CompareConfig:
     mitsuba_variant: str = "llvm_ad_rgb"
     shader_dir: Path | None = None
     bare: bool = True
+    baseline: bool = False  # also the pass as it was configured before (Morton order, aux on)
     target_relmse: float = 1e-3
     reference_spp: int = 256
     reference_replicates: int = 4
@@ -164,6 +165,8 @@ def compare_scene(path: Path, config: CompareConfig, folder: Path,
     if config.bare:
         bare_dir = stage_bare_shaders(folder / "bare_shaders", config.shader_dir)
         specs.append(replace(base, side="bare", shader_dir=str(bare_dir)))
+    if config.baseline:
+        specs.append(replace(base, side="baseline", aux=True, primitive_order="morton"))
     specs.append(replace(base, side="mitsuba"))
     scene, settings = scene_settings(base)
     name = Path(path).stem
@@ -202,7 +205,7 @@ def compare_scene(path: Path, config: CompareConfig, folder: Path,
     for side, res in results.items():
         sides[side] = {"rounds": res.rounds, **res.totals(), "one_time": res.one_time,
                        "info": res.info, "memory": res.memory}
-        if side != "bare":  # the bare pass renders black: no error to speak of
+        if side in ("vulkan", "mitsuba"):  # the bare pass renders black: no error to speak of
             sides[side]["equal_error"] = equal_error(
                 np.stack(res.images), res.seconds, ref.mean, ref.variance_of_mean, config.spp,
                 config.target_relmse).to_json()
@@ -216,6 +219,12 @@ def compare_scene(path: Path, config: CompareConfig, folder: Path,
         "time_to_target_mitsuba_over_vulkan": _ratio(
             mi["equal_error"]["time_to_target_s"], vk["equal_error"]["time_to_target_s"]),
     }
+    if "baseline" in sides:
+        ratios["paths_per_second_vulkan_over_baseline"] = _ratio(
+            vk["paths_per_second"], sides["baseline"]["paths_per_second"])
+        ratios["per_round_paths_per_second_vulkan_over_baseline"] = [
+            _ratio(a["paths_per_second"], b["paths_per_second"])
+            for a, b in zip(vk["rounds"], sides["baseline"]["rounds"], strict=True)]
     if "bare" in sides:
         bare = sides["bare"]
         ratios["rays_per_second_pt_over_bare"] = _ratio(vk["rays_per_second"],

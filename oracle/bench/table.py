@@ -20,7 +20,8 @@ def _rows(header: list[str], rows: list[list[str]]) -> str:
 
 
 def throughput_table(scenes: list[dict[str, Any]]) -> str:
-    header = ["scene", "VK Mpath/s", "MI Mpath/s", "VK/MI", "per round", "VK Mray/s",
+    header = ["scene", "VK Mpath/s", "MI Mpath/s", "VK/MI", "per round", "VK/before",
+              "VK Mray/s",
               "bare Mray/s", "PT/bare", "t_eq VK s", "t_eq MI s", "VK MiB", "MI MiB"]
     rows = []
     for s in scenes:
@@ -30,6 +31,7 @@ def throughput_table(scenes: list[dict[str, Any]]) -> str:
             s["name"], _m(vk["paths_per_second"]), _m(mi["paths_per_second"]),
             _f(ra["paths_per_second_vulkan_over_mitsuba"]),
             "/".join(_f(x) for x in ra["per_round_paths_per_second_vulkan_over_mitsuba"]),
+            _f(ra.get("paths_per_second_vulkan_over_baseline")),
             _m(vk["rays_per_second"]), _m(bare["rays_per_second"]) if bare else "-",
             _f(ra.get("rays_per_second_pt_over_bare")),
             _f(vk["equal_error"]["time_to_target_s"], ".1f"),

@@ -27,12 +27,13 @@ from scenes import load_scene
 from scenes.model import Scene
 from scenes.settings import RenderSettings
 
-SIDES = ("vulkan", "bare", "mitsuba")
+SIDES = ("vulkan", "baseline", "bare", "mitsuba")
 
 
 @dataclass(frozen=True)
 class WorkerSpec:
-    side: str  # "vulkan" (the path tracer), "bare" (bare traversal), "mitsuba"
+    side: str  # "vulkan" (the path tracer), "baseline" (its configuration before issue 11's
+    # speed work: Morton order, aux writes), "bare" (bare traversal), "mitsuba"
     scene: str
     size: int
     spp: int
@@ -41,6 +42,7 @@ class WorkerSpec:
     mitsuba_variant: str = "llvm_ad_rgb"
     shader_dir: str | None = None  # the Vulkan stages (the bare side: its staged folder)
     aux: bool = False  # the aux albedo / normal writes (replicates never read them)
+    primitive_order: str = "median"  # PassOptions.primitive_order
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -75,6 +77,7 @@ class VulkanSide:
 
         self.scene, self.settings = scene_settings(spec)
         options = PassOptions(max_clamp=0.0, device=spec.device, aux=spec.aux,
+                              primitive_order=spec.primitive_order,
                               shader_dir=Path(spec.shader_dir) if spec.shader_dir else None)
         t0 = time.perf_counter()
         self.r = Renderer(self.scene, self.settings, options)

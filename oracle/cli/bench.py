@@ -82,6 +82,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--reference-spp", type=int, default=256,
                    help="per reference replicate (4 replicates, cached; default 256)")
     c.add_argument("--no-bare", action="store_true", help="skip the bare-traversal baseline")
+    c.add_argument("--before", action="store_true",
+                   help="also measure the pass configured as before issue 11 (Morton-ordered "
+                   "BLAS, aux writes on), in the same rounds")
     c.add_argument("--blas-counts", type=int, nargs="*", default=list(BLAS_TRIANGLES),
                    help="BLAS scaling triangle counts (none: skip)")
     c.add_argument("--alias-sizes", type=_alias_size, nargs="*", default=list(ALIAS_SIZES),
@@ -174,11 +177,12 @@ def run_compare(args: argparse.Namespace) -> int:
     config = CompareConfig(
         scenes=paths, size=args.size, spp=args.spp, replicates=args.replicates,
         rounds=args.rounds, device=args.device, mitsuba_variant=args.mitsuba_variant,
-        shader_dir=args.shader_dir, bare=not args.no_bare, target_relmse=args.target_relmse,
+        shader_dir=args.shader_dir, bare=not args.no_bare, baseline=args.before,
+        target_relmse=args.target_relmse,
         reference_spp=args.reference_spp)
     context = open_context(args.device)  # exit 3 before any work when the device is missing
     init_mitsuba(args.mitsuba_variant)  # the reference renders with the compared variant
-    sides = 2 if args.no_bare else 3
+    sides = 2 + (not args.no_bare) + args.before
     steps = len(paths) * args.rounds * sides
     with tqdm(total=steps, desc="vpt bench --compare", unit="round", file=sys.stderr) as bar:
         scenes = compare(config, say=lambda m: bar.set_postfix_str(m, refresh=True), bar=bar)
