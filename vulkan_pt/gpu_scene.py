@@ -165,13 +165,9 @@ def env_sampling_weights(env: EnvMap) -> np.ndarray:
     luminance, a small sun's bilinear halo fell into dark cells, where BSDF-sampled hits carry
     MIS weight ~1 and became fireflies (measured on env_glossy: replicate maxima 43x the median,
     and per-pixel errors 10x larger than with this rule)."""
-    h = env.pixels.shape[0]
-    lum = np.maximum(env.pixels.astype(np.float64) @ LUMINANCE, 0.0)
-    cols = np.maximum(np.maximum(np.roll(lum, 1, axis=1), lum), np.roll(lum, -1, axis=1))
-    rows = np.pad(cols, ((1, 1), (0, 0)), mode="edge")
-    footprint = np.maximum(np.maximum(rows[:-2], rows[1:-1]), rows[2:])
-    theta = np.pi * (np.arange(h) + 0.5) / h
-    return np.ascontiguousarray((footprint * np.sin(theta)[:, None]).reshape(-1))
+    # C++ (alias_table.cpp), two streaming passes: numpy's rolls and pads took 5 s at 8k x 4k.
+    pixels = np.ascontiguousarray(env.pixels, dtype=np.float32)
+    return _core().env_sampling_weights(pixels, np.ascontiguousarray(LUMINANCE, dtype=np.float64))
 
 
 def srgb_texels_to_linear(rgba8: np.ndarray) -> np.ndarray:

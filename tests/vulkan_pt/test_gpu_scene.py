@@ -63,3 +63,20 @@ def test_the_pass_keeps_its_scene_alive(vk_context, cornell):
     gc.collect()
     r.render(2)
     assert np.isfinite(r.accumulation()).all()
+
+
+def test_env_sampling_weights_follow_the_numpy_rule():
+    """The C++ weights (two streaming passes) against the rule written with numpy: luminance,
+    3 x 3 max (columns periodic, rows clamped), times sin(theta)."""
+    from scenes.model import EnvMap
+
+    rng = np.random.default_rng(7)
+    for h, w in ((2, 2), (3, 5), (17, 40)):
+        px = (rng.random((h, w, 3)) - 0.2).astype(np.float32)  # negative texels clip to 0
+        lum = np.maximum(px.astype(np.float64) @ gpu_scene.LUMINANCE, 0.0)
+        cols = np.maximum(np.maximum(np.roll(lum, 1, axis=1), lum), np.roll(lum, -1, axis=1))
+        rows = np.pad(cols, ((1, 1), (0, 0)), mode="edge")
+        fp = np.maximum(np.maximum(rows[:-2], rows[1:-1]), rows[2:])
+        want = fp * np.sin(np.pi * (np.arange(h) + 0.5) / h)[:, None]
+        got = gpu_scene.env_sampling_weights(EnvMap(px))
+        np.testing.assert_allclose(got, want.reshape(-1), rtol=1e-15, atol=0)

@@ -1,5 +1,6 @@
 #include "alias_table.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -47,6 +48,38 @@ AliasTable build_alias_table(const double* w, size_t n) {
   for (uint32_t i : small) t.q[i] = 1.0f;
   for (uint32_t i : large) t.q[i] = 1.0f;
   return t;
+}
+
+std::vector<double> env_sampling_weights(const float* rgb, size_t width, size_t height,
+                                         const double luminance[3]) {
+  const double pi = 3.14159265358979323846;
+  const size_t n = width * height;
+  std::vector<double> cols(n);  // per texel: the max over columns x - 1, x, x + 1 (periodic)
+  std::vector<double> lum(width);
+  for (size_t y = 0; y < height; ++y) {
+    const float* row = rgb + y * width * 3;
+    for (size_t x = 0; x < width; ++x) {
+      const double l = double(row[3 * x]) * luminance[0] + double(row[3 * x + 1]) * luminance[1] +
+                       double(row[3 * x + 2]) * luminance[2];
+      lum[x] = std::max(l, 0.0);
+    }
+    double* out = cols.data() + y * width;
+    for (size_t x = 0; x < width; ++x) {
+      const double left = lum[x == 0 ? width - 1 : x - 1];
+      const double right = lum[x + 1 == width ? 0 : x + 1];
+      out[x] = std::max(std::max(left, lum[x]), right);
+    }
+  }
+  std::vector<double> w(n);
+  for (size_t y = 0; y < height; ++y) {
+    const double* up = cols.data() + (y == 0 ? 0 : y - 1) * width;
+    const double* mid = cols.data() + y * width;
+    const double* down = cols.data() + (y + 1 == height ? y : y + 1) * width;
+    const double s = std::sin(pi * (double(y) + 0.5) / double(height));
+    double* out = w.data() + y * width;
+    for (size_t x = 0; x < width; ++x) out[x] = std::max(std::max(up[x], mid[x]), down[x]) * s;
+  }
+  return w;
 }
 
 }  // namespace vpt

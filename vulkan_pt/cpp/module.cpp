@@ -286,6 +286,17 @@ NB_MODULE(_core, m) {
       },
       "points"_a, "Permutation by the Morton code of the points (PrimitiveOrder.MORTON)");
   m.def(
+      "env_sampling_weights",
+      [](CArray<float> rgb, CArray<double> luminance) {
+        if (rgb.ndim() != 3 || rgb.shape(2) != 3) {
+          throw std::invalid_argument("environment must be (H, W, 3) float32");
+        }
+        if (luminance.size() != 3) throw std::invalid_argument("luminance must be 3 floats");
+        const size_t h = rgb.shape(0), w = rgb.shape(1);
+        return to_numpy(vpt::env_sampling_weights(rgb.data(), w, h, luminance.data()), {h * w});
+      },
+      "rgb"_a, "luminance"_a, "The env map's alias-table weights (gpu_scene.env_sampling_weights)");
+  m.def(
       "median_split_order",
       [](CArray<float> points) {
         if (points.ndim() != 2 || points.shape(1) != 3) {
