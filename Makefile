@@ -8,7 +8,7 @@ STAMP := $(VENV)/.vpt-built
 CPP_SOURCES := $(shell find vulkan_pt/cpp -name '*.cpp' -o -name '*.h') vulkan_pt/shaders/include/host_device.h \
                CMakeLists.txt pyproject.toml
 
-.PHONY: run test setup build lint bench clean
+.PHONY: run test setup build lint bench bench-compare clean
 
 setup:
 	bash scripts/bootstrap.sh
@@ -35,6 +35,10 @@ test: build
 
 bench: build
 	$(VENV)/bin/vpt bench --json out/bench.json
+
+# issue 11: the Vulkan pass against Mitsuba on the corpus (docs/performance.md)
+bench-compare: build
+	$(VENV)/bin/vpt bench --compare --before --json docs/figures/bench_compare.json
 
 clean:
 	rm -rf build out $(STAMP)

@@ -71,7 +71,7 @@ def test_env_sampling_weights_follow_the_numpy_rule():
     from scenes.model import EnvMap
 
     rng = np.random.default_rng(7)
-    for h, w in ((2, 2), (3, 5), (17, 40)):
+    for h, w in ((2, 2), (3, 5), (17, 40), (1025, 1024)):  # the last on two threads
         px = (rng.random((h, w, 3)) - 0.2).astype(np.float32)  # negative texels clip to 0
         lum = np.maximum(px.astype(np.float64) @ gpu_scene.LUMINANCE, 0.0)
         cols = np.maximum(np.maximum(np.roll(lum, 1, axis=1), lum), np.roll(lum, -1, axis=1))

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 
 namespace vpt {
 
@@ -50,34 +51,59 @@ AliasTable build_alias_table(const double* w, size_t n) {
   return t;
 }
 
-std::vector<double> env_sampling_weights(const float* rgb, size_t width, size_t height,
-                                         const double luminance[3]) {
+namespace {
+
+// Rows [y0, y1) of one pass; pass 0: luminance and the column max into `cols`; pass 1: the row
+// max times sin(theta) into `w`. Rows are independent within a pass.
+void weights_rows(int pass, const float* rgb, size_t width, size_t height,
+                  const double luminance[3], std::vector<double>& cols, std::vector<double>& w,
+                  size_t y0, size_t y1) {
   const double pi = 3.14159265358979323846;
-  const size_t n = width * height;
-  std::vector<double> cols(n);  // per texel: the max over columns x - 1, x, x + 1 (periodic)
-  std::vector<double> lum(width);
-  for (size_t y = 0; y < height; ++y) {
-    const float* row = rgb + y * width * 3;
-    for (size_t x = 0; x < width; ++x) {
-      const double l = double(row[3 * x]) * luminance[0] + double(row[3 * x + 1]) * luminance[1] +
-                       double(row[3 * x + 2]) * luminance[2];
-      lum[x] = std::max(l, 0.0);
-    }
-    double* out = cols.data() + y * width;
-    for (size_t x = 0; x < width; ++x) {
-      const double left = lum[x == 0 ? width - 1 : x - 1];
-      const double right = lum[x + 1 == width ? 0 : x + 1];
-      out[x] = std::max(std::max(left, lum[x]), right);
+  std::vector<double> lum(pass == 0 ? width : 0);
+  for (size_t y = y0; y < y1; ++y) {
+    if (pass == 0) {
+      const float* row = rgb + y * width * 3;
+      for (size_t x = 0; x < width; ++x) {
+        const double l = double(row[3 * x]) * luminance[0] +
+                         double(row[3 * x + 1]) * luminance[1] +
+                         double(row[3 * x + 2]) * luminance[2];
+        lum[x] = std::max(l, 0.0);
+      }
+      double* out = cols.data() + y * width;
+      for (size_t x = 0; x < width; ++x) {
+        const double left = lum[x == 0 ? width - 1 : x - 1];
+        const double right = lum[x + 1 == width ? 0 : x + 1];
+        out[x] = std::max(std::max(left, lum[x]), right);
+      }
+    } else {
+      const double* up = cols.data() + (y == 0 ? 0 : y - 1) * width;
+      const double* mid = cols.data() + y * width;
+      const double* down = cols.data() + (y + 1 == height ? y : y + 1) * width;
+      const double s = std::sin(pi * (double(y) + 0.5) / double(height));
+      double* out = w.data() + y * width;
+      for (size_t x = 0; x < width; ++x) out[x] = std::max(std::max(up[x], mid[x]), down[x]) * s;
     }
   }
-  std::vector<double> w(n);
-  for (size_t y = 0; y < height; ++y) {
-    const double* up = cols.data() + (y == 0 ? 0 : y - 1) * width;
-    const double* mid = cols.data() + y * width;
-    const double* down = cols.data() + (y + 1 == height ? y : y + 1) * width;
-    const double s = std::sin(pi * (double(y) + 0.5) / double(height));
-    double* out = w.data() + y * width;
-    for (size_t x = 0; x < width; ++x) out[x] = std::max(std::max(up[x], mid[x]), down[x]) * s;
+}
+
+}  // namespace
+
+std::vector<double> env_sampling_weights(const float* rgb, size_t width, size_t height,
+                                         const double luminance[3]) {
+  const size_t n = width * height;
+  std::vector<double> cols(n), w(n);
+  // Large maps: each pass on two threads, the rows split in halves (memory-bound streaming).
+  const bool split = n >= (size_t(1) << 20) && std::thread::hardware_concurrency() > 1;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (!split) {
+      weights_rows(pass, rgb, width, height, luminance, cols, w, 0, height);
+      continue;
+    }
+    const size_t half = height / 2;
+    std::thread other(
+        [&, pass] { weights_rows(pass, rgb, width, height, luminance, cols, w, 0, half); });
+    weights_rows(pass, rgb, width, height, luminance, cols, w, half, height);
+    other.join();
   }
   return w;
 }
