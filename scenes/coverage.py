@@ -182,7 +182,7 @@ def _bounces(n: int) -> Callable[[SceneFacts], bool]:
 TEXTURE_SLOTS = ("base_color_texture", "metallic_roughness_texture", "normal_texture",
                  "emissive_texture")
 SPEC_CONSTANTS = ("HAS_ENV", "ENV_NEE", "HAS_LIGHTS", "HAS_TEXTURES", "HAS_ALPHA", "USE_PCG",
-                  "WRITE_AUX")
+                  "WRITE_AUX", "HAS_NORMAL_TEXTURES", "HAS_EMISSIVE_TEXTURES")
 _PCG_GAP = ("vpt validate renders with the Sobol sampler only: neither ValidateOptions nor the "
             "manifest schema names a sampler (USE_PCG=1 is rendered by "
             "tests/vulkan_pt/test_render_smoke.py, not compared with Mitsuba)")

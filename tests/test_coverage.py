@@ -103,7 +103,8 @@ def test_detectors_find_what_a_hand_built_scene_holds(tmp_path):
                                                                  validate_spec))}
     assert found == {
         "spec HAS_ENV=0", "spec ENV_NEE=0", "spec HAS_LIGHTS=1", "spec HAS_TEXTURES=1",
-        "spec HAS_ALPHA=1", "spec USE_PCG=0", "spec WRITE_AUX=0", "path length 1",
+        "spec HAS_ALPHA=1", "spec USE_PCG=0", "spec WRITE_AUX=0", "spec HAS_NORMAL_TEXTURES=1",
+        "spec HAS_EMISSIVE_TEXTURES=1", "path length 1",
         "texture base color",
         "texture normal", "texture emissive", "normal scale != 1", "tangent w = -1",
         "MASK in camera", "single-sided front", "emissive texture strength",

@@ -15,7 +15,7 @@ from vulkan_pt.gpu_scene import env_sampling_weights
 
 # constant_id order of shaders/include/bindings.glsl
 CONSTANTS = ("HAS_ENV", "ENV_NEE", "HAS_LIGHTS", "HAS_TEXTURES", "HAS_ALPHA", "USE_PCG",
-             "WRITE_AUX")
+             "WRITE_AUX", "HAS_NORMAL_TEXTURES", "HAS_EMISSIVE_TEXTURES")
 
 
 class _Options(Protocol):  # vulkan_pt.renderer.PassOptions, without importing the renderer
@@ -39,4 +39,7 @@ def specialization(scene: Scene, settings: RenderSettings, options: _Options) ->
                          for m in scene.meshes),
         "USE_PCG": options.sampler == "pcg",
         "WRITE_AUX": options.aux,
+        # Every uploaded material counts, as GpuScene::set_materials does.
+        "HAS_NORMAL_TEXTURES": any(m.normal_texture is not None for m in scene.materials),
+        "HAS_EMISSIVE_TEXTURES": any(m.emissive_texture is not None for m in scene.materials),
     }

@@ -69,6 +69,8 @@ def test_features_leave_out_what_the_scene_does_not_need(vk_context, cornell, de
         "HAS_ALPHA": False,
         "USE_PCG": False,
         "WRITE_AUX": True,
+        "HAS_NORMAL_TEXTURES": False,
+        "HAS_EMISSIVE_TEXTURES": False,
     }
     assert "anyhit" not in r.pipeline_info()["stages"]  # no any-hit stage in opaque scenes
     scene, manifest = default_scene

@@ -98,6 +98,11 @@ void GpuScene::set_materials(const void* data, size_t bytes) {
                                 "-byte Material records");
   }
   materials_ = storage_buffer(*ctx_, data, bytes);
+  const auto* m = static_cast<const device::Material*>(data);
+  for (size_t i = 0; i < bytes / sizeof(device::Material); ++i) {
+    has_normal_textures_ = has_normal_textures_ || m[i].normal_tex >= 0;
+    has_emissive_textures_ = has_emissive_textures_ || m[i].emissive_tex >= 0;
+  }
 }
 
 uint32_t GpuScene::add_texture(const uint8_t* rgba8, const TextureDesc& d) {

@@ -61,6 +61,8 @@ class GpuScene {
   std::vector<VkSampler> texture_samplers() const;  // one per texture, shared where equal
   uint32_t texture_count() const { return static_cast<uint32_t>(textures_.size()); }
   bool has_alpha() const { return has_alpha_; }  // any MASK / BLEND geometry
+  bool has_normal_textures() const { return has_normal_textures_; }  // any material's
+  bool has_emissive_textures() const { return has_emissive_textures_; }
   bool has_env() const { return has_env_; }
   bool env_nee_possible() const { return env_weight_total_ > 0.0; }
   double env_weight_total() const { return env_weight_total_; }
@@ -93,6 +95,8 @@ class GpuScene {
   PrimitiveOrder order_;
   bool built_ = false;
   bool has_alpha_ = false;
+  bool has_normal_textures_ = false;
+  bool has_emissive_textures_ = false;
   bool has_env_ = false;
   double env_weight_total_ = 0.0;
   uint32_t env_width_ = 0, env_height_ = 0;

@@ -177,6 +177,8 @@ std::vector<uint32_t> ReferenceViewPass::specialization() const {
       sc.has_alpha() ? 1u : 0u,                                          // HAS_ALPHA
       s.sampler == SamplerKind::Pcg ? 1u : 0u,                           // USE_PCG
       s.aux ? 1u : 0u,                                                   // WRITE_AUX
+      sc.has_normal_textures() ? 1u : 0u,                                // HAS_NORMAL_TEXTURES
+      sc.has_emissive_textures() ? 1u : 0u,                              // HAS_EMISSIVE_TEXTURES
   };
 }
 
@@ -184,7 +186,8 @@ std::map<std::string, uint32_t> ReferenceViewPass::features() const {
   const auto spec = specialization();
   return {{"HAS_ENV", spec[0]},      {"ENV_NEE", spec[1]},   {"HAS_LIGHTS", spec[2]},
           {"HAS_TEXTURES", spec[3]}, {"HAS_ALPHA", spec[4]}, {"USE_PCG", spec[5]},
-          {"WRITE_AUX", spec[6]}};
+          {"WRITE_AUX", spec[6]}, {"HAS_NORMAL_TEXTURES", spec[7]},
+          {"HAS_EMISSIVE_TEXTURES", spec[8]}};
 }
 
 void ReferenceViewPass::ensure_pipeline() {

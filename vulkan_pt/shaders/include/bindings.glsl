@@ -18,6 +18,8 @@ layout(constant_id = 3) const bool HAS_TEXTURES = false;  // any texture fetch a
 layout(constant_id = 4) const bool HAS_ALPHA = false;     // MASK / BLEND geometry (any-hit)
 layout(constant_id = 5) const bool USE_PCG = false;       // PCG sampler instead of Sobol
 layout(constant_id = 6) const bool WRITE_AUX = true;      // aux albedo / normal images
+layout(constant_id = 7) const bool HAS_NORMAL_TEXTURES = false;    // a material's normal map
+layout(constant_id = 8) const bool HAS_EMISSIVE_TEXTURES = false;  // a material's emissive map
 
 #include "host_device.h"
 

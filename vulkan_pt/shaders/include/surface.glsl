@@ -2,7 +2,7 @@
 // world), material lookup with textures, the shading-normal rule and the ray-origin offset.
 //
 // The includer declares the FloatBuffer / UintBuffer buffer references (float v[] / uint v[]),
-// the HAS_TEXTURES constant, and defines MATERIAL(i) (a Material), INSTANCE_GEOMETRY(i) (the
+// the HAS_TEXTURES, HAS_NORMAL_TEXTURES and HAS_EMISSIVE_TEXTURES constants, and defines MATERIAL(i) (a Material), INSTANCE_GEOMETRY(i) (the
 // GeometryInfo of a TLAS instance's custom index) and TEXTURE(i) (a sampler2D).
 #ifndef VPT_SURFACE_GLSL
 #define VPT_SURFACE_GLSL
@@ -184,8 +184,12 @@ Surface make_surface(Triangle t, vec3 bary, mat4x3 object_to_world, mat4x3 world
       s.roughness *= mr.g;
       s.metallic *= mr.b;
     }
-    if (m.emissive_tex >= 0) s.emission *= sample_texture(m.emissive_tex, uv_emit).rgb;
-    if (m.normal_tex >= 0) {
+    // Compiled only where a material has the texture: the code behind a branch that is false
+    // still cost lavapipe ~4 % on the default scene (docs/performance.md).
+    if (HAS_EMISSIVE_TEXTURES) {
+      if (m.emissive_tex >= 0) s.emission *= sample_texture(m.emissive_tex, uv_emit).rgb;
+    }
+    if (HAS_NORMAL_TEXTURES && m.normal_tex >= 0) {
       vec4 t4 = bary.x * t.v0.tangent + bary.y * t.v1.tangent + bary.z * t.v2.tangent;
       vec3 tw = mat3(object_to_world) * t4.xyz;
       tw = tw - dot(tw, n) * n;  // Gram-Schmidt against the (flipped) normal
