@@ -7,6 +7,7 @@ unscrambled points in, so scipy serves as the reference.
 
 from __future__ import annotations
 
+import importlib.util
 from functools import cache
 from pathlib import Path
 
@@ -24,9 +25,12 @@ def _joe_kuo() -> tuple[np.ndarray, np.ndarray]:
     (Joe–Kuo's file stores only the interior coefficients ``a``), so its degree is
     ``bit_length(poly) - 1``. ``vinit[d, :degree]`` are the odd initial m_k.
     """
-    import scipy.stats
-
-    path = Path(scipy.stats.__file__).parent / "_sobol_direction_numbers.npz"
+    # The file is located without importing scipy.stats: that import alone took 0.5 s of every
+    # Renderer's set-up (docs/performance.md, one-time costs).
+    spec = importlib.util.find_spec("scipy")
+    if spec is None or not spec.submodule_search_locations:
+        raise ImportError("scipy is needed for the Sobol direction numbers")
+    path = Path(spec.submodule_search_locations[0]) / "stats" / "_sobol_direction_numbers.npz"
     with np.load(path) as z:
         return z["poly"].astype(np.int64), z["vinit"].astype(np.int64)
 
