@@ -143,6 +143,8 @@ class MitsubaSide:
 
 
 def serve(spec: WorkerSpec, requests, reply) -> None:
+    if spec.side not in SIDES:
+        raise ValueError(f"side {spec.side!r} is not one of {SIDES}")
     t0 = time.perf_counter()
     side = MitsubaSide(spec) if spec.side == "mitsuba" else VulkanSide(spec)
     reply({"ready": True, "one_time": side.one_time, "info": side.info,

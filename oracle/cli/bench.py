@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from oracle.bench.compare import DEFAULT_SCENES, CompareConfig, compare, scene_path
+from oracle.bench.compare import DEFAULT_SCENES, CompareConfig, WorkerError, compare, scene_path
 from oracle.bench.scaling import (
     ALIAS_SIZES,
     BLAS_TRIANGLES,
@@ -36,6 +36,7 @@ from scenes import load_scene
 from scenes.errors import InputError
 from scenes.model import Camera, Instance, Material, Scene
 from scenes.settings import RenderSettings
+from vulkan_pt.errors import DeviceError
 from vulkan_pt.renderer import PassOptions, Renderer
 
 MITSUBA_VARIANT = re.compile(r"^(scalar|llvm|cuda)(_ad)?_(rgb|spectral)$")
@@ -171,6 +172,9 @@ def run_compare(args: argparse.Namespace) -> int:
             raise InputError(p, "no such scene (a corpus name or a manifest / glTF path)")
         load_scene(p)  # bad input is exit 2 before any worker starts
     require("mitsuba", "vpt bench --compare")
+    from vulkan_pt.shader_compiler import compile_shader_set
+
+    compile_shader_set(args.shader_dir)  # a shader that does not compile: exit 2, before workers
     from reference.mitsuba_env import init_mitsuba
     from vulkan_pt.renderer import open_context
 
@@ -185,7 +189,10 @@ def run_compare(args: argparse.Namespace) -> int:
     sides = 2 + (not args.no_bare) + args.before
     steps = len(paths) * args.rounds * sides
     with tqdm(total=steps, desc="vpt bench --compare", unit="round", file=sys.stderr) as bar:
-        scenes = compare(config, say=lambda m: bar.set_postfix_str(m, refresh=True), bar=bar)
+        try:
+            scenes = compare(config, say=lambda m: bar.set_postfix_str(m, refresh=True), bar=bar)
+        except WorkerError as e:  # a renderer that cannot run here: one line, exit code 3
+            raise DeviceError(str(e)) from e
     with tqdm(total=len(args.blas_counts) + len(args.alias_sizes), desc="vpt bench scaling",
               unit="size", file=sys.stderr) as bar:
         blas = [b.to_json() for b in blas_scaling(context, args.blas_counts, bar)]
