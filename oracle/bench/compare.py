@@ -94,9 +94,15 @@ class Worker:
             raise WorkerError(f"{self.spec.side} worker: {reply['error']}")
         return reply
 
-    def request(self, **req: Any) -> dict[str, Any]:
+    def send(self, **req: Any) -> None:
         self.proc.stdin.write(json.dumps(req) + "\n")
         self.proc.stdin.flush()
+
+    def receive(self) -> dict[str, Any]:
+        return self._read()
+
+    def request(self, **req: Any) -> dict[str, Any]:
+        self.send(**req)
         return self._read()
 
     def close(self) -> dict[str, Any]:

@@ -43,6 +43,7 @@ class WorkerSpec:
     shader_dir: str | None = None  # the Vulkan stages (the bare side: its staged folder)
     aux: bool = False  # the aux albedo / normal writes (replicates never read them)
     primitive_order: str = "median"  # PassOptions.primitive_order
+    threads: int | None = None  # renderer threads (LP_NUM_THREADS / drjit); None: all cores
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -76,6 +77,8 @@ class VulkanSide:
         from vulkan_pt.renderer import PassOptions, Renderer
 
         self.scene, self.settings = scene_settings(spec)
+        if spec.threads is not None:  # lavapipe reads it when the device is created
+            os.environ["LP_NUM_THREADS"] = str(spec.threads)
         options = PassOptions(max_clamp=0.0, device=spec.device, aux=spec.aux,
                               primitive_order=spec.primitive_order,
                               shader_dir=Path(spec.shader_dir) if spec.shader_dir else None)
@@ -114,7 +117,11 @@ class MitsubaSide:
 
         self.scene, self.settings = scene_settings(spec)
         self.variant = init_mitsuba(spec.mitsuba_variant)
+        import drjit as dr
         import mitsuba as mi
+
+        if spec.threads is not None:
+            dr.set_thread_count(spec.threads)
 
         from reference.exporter import export_dict
 
