@@ -3,6 +3,7 @@ the accumulation / albedo / normal as float32 arrays, plus statistics."""
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -19,9 +20,11 @@ from vulkan_pt.camera import camera_matrices
 from vulkan_pt.errors import DeviceError
 from vulkan_pt.sampler import blue_noise_offsets_u32, blue_noise_texture, sobol_direction_numbers
 from vulkan_pt.shader_compiler import ShaderSet, compile_shader_set
+from vulkan_pt.shader_compiler import cache_dir as spirv_cache_dir
 
 SAMPLERS = ("sobol", "pcg")
 TECHNIQUES = ("mis", "nee", "bsdf")
+PRIMITIVE_ORDERS = ("median", "morton")
 
 
 @dataclass(frozen=True)
@@ -38,6 +41,14 @@ class PassOptions:
     # "nee" (light sampling alone), "bsdf" (BRDF sampling alone). All three are unbiased:
     # the technique decomposition compares each with Mitsuba and with the others.
     technique: str = "mis"
+    # How triangles and instances are submitted to the BVH builder, which on lavapipe makes a
+    # balanced tree in submission order: "median" (recursive median cuts along the longest axis,
+    # the tree that builder can make best) or "morton" (the Morton curve). Images are the same
+    # either way (tests/vulkan_pt/test_morton_order.py); only traversal speed differs.
+    primitive_order: str = "median"
+    # Write the aux albedo / normal images (OIDN's guides, the EXR's extra layers); off, the
+    # raygen skips their loads and stores (WRITE_AUX). Radiance is the same either way.
+    aux: bool = True
 
 
 @dataclass
@@ -83,12 +94,31 @@ def _core():
     return _core
 
 
-def open_context(device: str = "lavapipe", validation: bool = False):
-    """A Vulkan context, or DeviceError (CLI exit code 3) when no usable device is there."""
+def pipeline_cache_file(context) -> Path:
+    """The VkPipelineCache file of this device and driver, beside the SPIR-V cache (the driver
+    also checks the data's header itself and ignores another driver's)."""
+    key = hashlib.sha256(f"{context.device_name}|{context.driver_name}".encode()).hexdigest()
+    return spirv_cache_dir().parent / "pipelines" / f"{key[:24]}.bin"
+
+
+def open_context(device: str = "lavapipe", validation: bool = False,
+                 pipeline_cache: bool = True):
+    """A Vulkan context, or DeviceError (CLI exit code 3) when no usable device is there.
+    ``pipeline_cache``: create pipelines through the on-disk VkPipelineCache (lavapipe then skips
+    most of the pipeline's compilation in a later process); a cache folder that cannot be
+    written only costs that time."""
     try:
-        return _core().Context(device, validation)
+        ctx = _core().Context(device, validation)
     except (RuntimeError, ValueError) as e:  # no device, no ray tracing, no validation layer
         raise DeviceError(f"cannot open Vulkan device '{device}': {e}") from e
+    if pipeline_cache:
+        path = pipeline_cache_file(ctx)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            return ctx
+        ctx.use_pipeline_cache(str(path))
+    return ctx
 
 
 @dataclass
@@ -103,6 +133,8 @@ class Renderer:
             raise ValueError(f"sampler must be one of {SAMPLERS}")
         if self.options.technique not in TECHNIQUES:
             raise ValueError(f"technique must be one of {TECHNIQUES}")
+        if self.options.primitive_order not in PRIMITIVE_ORDERS:
+            raise ValueError(f"primitive_order must be one of {PRIMITIVE_ORDERS}")
         if self.scene.camera is None:
             raise ValueError("the scene has no camera")
         core = _core()
@@ -127,7 +159,9 @@ class Renderer:
     def _upload_scene(self, core: ModuleType) -> Any:
         """The scene's GPU resources (a _core.GpuScene), built; the pass only binds them."""
         scene = self.scene
-        g = core.GpuScene(self.context)
+        order = (core.PrimitiveOrder.MORTON if self.options.primitive_order == "morton"
+                 else core.PrimitiveOrder.MEDIAN_SPLIT)
+        g = core.GpuScene(self.context, order)
         for mesh in scene.meshes:
             g.add_mesh(
                 gpu_scene.pack_vertices(mesh),
@@ -180,6 +214,7 @@ class Renderer:
         )
         ps.seed = settings.seed
         ps.accumulate = self.options.accumulate
+        ps.aux = self.options.aux
         self._pass.settings = ps
         lights = gpu_scene.pack_lights(self.scene) if self.directional_lights else np.zeros(0)
         self._pass.set_lights(np.ascontiguousarray(lights, dtype=np.float32))

@@ -27,7 +27,8 @@ VkSamplerAddressMode gltf_wrap(uint32_t mode) {
 
 }  // namespace
 
-GpuScene::GpuScene(std::shared_ptr<rhi::Context> ctx) : ctx_(std::move(ctx)) {
+GpuScene::GpuScene(std::shared_ptr<rhi::Context> ctx, PrimitiveOrder order)
+    : ctx_(std::move(ctx)), order_(order) {
   // Placeholders so every binding is valid even when the scene has no environment.
   env_rgb_ = storage_buffer(*ctx_, nullptr, 0);
   env_alias_ = storage_buffer(*ctx_, nullptr, 0);
@@ -47,8 +48,11 @@ uint32_t GpuScene::add_mesh(const float* vertices, uint32_t vertex_count, const 
   Mesh m;
   m.material = material;
   m.vertex_count = vertex_count;
+  const auto t_order = std::chrono::steady_clock::now();
   std::vector<uint32_t> sorted(indices, indices + size_t(triangle_count) * 3);
-  sort_triangles_morton(vertices, VERTEX_FLOATS, sorted.data(), triangle_count);
+  sort_triangles(vertices, VERTEX_FLOATS, sorted.data(), triangle_count, order_);
+  order_seconds_ +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_order).count();
   const size_t vbytes = size_t(vertex_count) * VERTEX_FLOATS * sizeof(float);
   const VkBufferUsageFlags geom_usage =
       kStorageUsage | VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR;
@@ -94,6 +98,11 @@ void GpuScene::set_materials(const void* data, size_t bytes) {
                                 "-byte Material records");
   }
   materials_ = storage_buffer(*ctx_, data, bytes);
+  const auto* m = static_cast<const device::Material*>(data);
+  for (size_t i = 0; i < bytes / sizeof(device::Material); ++i) {
+    has_normal_textures_ = has_normal_textures_ || m[i].normal_tex >= 0;
+    has_emissive_textures_ = has_emissive_textures_ || m[i].emissive_tex >= 0;
+  }
 }
 
 uint32_t GpuScene::add_texture(const uint8_t* rgba8, const TextureDesc& d) {
@@ -129,7 +138,9 @@ void GpuScene::set_environment(const float* rgb, uint32_t width, uint32_t height
                                const double* weights) {
   require_not_built("set_environment");
   const size_t n = size_t(width) * height;
+  const auto t0 = std::chrono::steady_clock::now();
   const AliasTable t = build_alias_table(weights, n);
+  alias_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<device::EnvAliasEntry> packed(n);
   for (size_t i = 0; i < n; ++i) packed[i] = {t.q[i], t.alias[i], t.pmf[i]};
   env_rgb_ = storage_buffer(*ctx_, rgb, n * 3 * sizeof(float));
@@ -143,7 +154,7 @@ void GpuScene::set_environment(const float* rgb, uint32_t width, uint32_t height
 void GpuScene::build() {
   require_not_built("build()");
   if (!materials_) throw std::logic_error("set_materials before build()");
-  // TLAS instances in Morton order of their bounds' centres; the custom index keeps the
+  // TLAS instances in the scene's order of their bounds' centres; the custom index keeps the
   // original instance index so that shading data stays addressable.
   std::vector<float> centres;
   for (const auto& inst : instances_) {
@@ -154,7 +165,9 @@ void GpuScene::build() {
                         t[r * 4 + 2] * m.bounds_centre[2] + t[r * 4 + 3]);
     }
   }
-  const auto order = morton_order(centres.data(), instances_.size());
+  const auto order = order_ == PrimitiveOrder::MedianSplit
+                         ? median_split_order(centres.data(), instances_.size())
+                         : morton_order(centres.data(), instances_.size());
   std::vector<VkAccelerationStructureInstanceKHR> vk_instances;
   for (uint32_t k : order) {
     const auto& inst = instances_[k];

@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "morton.h"
 #include "rhi/accel.h"
 #include "rhi/context.h"
 #include "rhi/resources.h"
@@ -23,7 +24,9 @@ struct TextureDesc {
 
 class GpuScene {
  public:
-  explicit GpuScene(std::shared_ptr<rhi::Context> ctx);
+  // `order`: how triangles and instances are submitted to the builder (the tree lavapipe makes).
+  explicit GpuScene(std::shared_ptr<rhi::Context> ctx,
+                    PrimitiveOrder order = PrimitiveOrder::MedianSplit);
 
   // ---- uploads (before build()) ----
   // vertices: n x VERTEX_FLOATS floats (host_device.h); indices: m x 3. Returns the mesh id.
@@ -58,6 +61,8 @@ class GpuScene {
   std::vector<VkSampler> texture_samplers() const;  // one per texture, shared where equal
   uint32_t texture_count() const { return static_cast<uint32_t>(textures_.size()); }
   bool has_alpha() const { return has_alpha_; }  // any MASK / BLEND geometry
+  bool has_normal_textures() const { return has_normal_textures_; }  // any material's
+  bool has_emissive_textures() const { return has_emissive_textures_; }
   bool has_env() const { return has_env_; }
   bool env_nee_possible() const { return env_weight_total_ > 0.0; }
   double env_weight_total() const { return env_weight_total_; }
@@ -66,6 +71,8 @@ class GpuScene {
 
   // ---- introspection ----
   double blas_build_seconds() const { return blas_seconds_; }
+  double blas_order_seconds() const { return order_seconds_; }  // host-side triangle sort
+  double alias_build_seconds() const { return alias_seconds_; }  // the env alias table (host)
   uint64_t triangle_count() const { return triangles_; }  // instanced
 
  private:
@@ -85,13 +92,18 @@ class GpuScene {
   uint32_t push_texture(rhi::Image image, const TextureDesc& desc);  // sampler + bookkeeping
 
   std::shared_ptr<rhi::Context> ctx_;
+  PrimitiveOrder order_;
   bool built_ = false;
   bool has_alpha_ = false;
+  bool has_normal_textures_ = false;
+  bool has_emissive_textures_ = false;
   bool has_env_ = false;
   double env_weight_total_ = 0.0;
   uint32_t env_width_ = 0, env_height_ = 0;
   uint64_t triangles_ = 0;
   double blas_seconds_ = 0.0;
+  double order_seconds_ = 0.0;
+  double alias_seconds_ = 0.0;
 
   std::vector<Mesh> meshes_;
   std::vector<Instance> instances_;

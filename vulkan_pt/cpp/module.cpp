@@ -89,7 +89,12 @@ NB_MODULE(_core, m) {
       .def_prop_ro("validation_messages",
                    [](const rhi::Context& c) { return c.validation_log().messages; })
       .def_prop_ro("max_recursion_depth",
-                   [](const rhi::Context& c) { return c.rt_props().max_recursion_depth; });
+                   [](const rhi::Context& c) { return c.rt_props().max_recursion_depth; })
+      .def("use_pipeline_cache", &rhi::Context::use_pipeline_cache, "path"_a,
+           "Create pipelines through a VkPipelineCache kept in the file `path`")
+      .def_prop_ro("pipeline_cache_loaded_bytes", [](const rhi::Context& c) {
+        return c.pipeline_cache() ? c.pipeline_cache()->loaded_bytes() : size_t(0);
+      });
 
   nb::enum_<vpt::SamplerKind>(m, "SamplerKind")
       .value("SOBOL", vpt::SamplerKind::Sobol)
@@ -106,13 +111,18 @@ NB_MODULE(_core, m) {
       .def_rw("sampler", &vpt::PassSettings::sampler)
       .def_rw("seed", &vpt::PassSettings::seed)
       .def_rw("accumulate", &vpt::PassSettings::accumulate)
-      .def_rw("nee_only", &vpt::PassSettings::nee_only);
+      .def_rw("nee_only", &vpt::PassSettings::nee_only)
+      .def_rw("aux", &vpt::PassSettings::aux);
+
+  nb::enum_<vpt::PrimitiveOrder>(m, "PrimitiveOrder")
+      .value("MORTON", vpt::PrimitiveOrder::Morton)
+      .value("MEDIAN_SPLIT", vpt::PrimitiveOrder::MedianSplit);
 
   nb::class_<vpt::GpuScene>(m, "GpuScene")
-      .def(nb::new_([](std::shared_ptr<rhi::Context> ctx) {
-             return std::make_shared<vpt::GpuScene>(std::move(ctx));
+      .def(nb::new_([](std::shared_ptr<rhi::Context> ctx, vpt::PrimitiveOrder order) {
+             return std::make_shared<vpt::GpuScene>(std::move(ctx), order);
            }),
-           "context"_a)
+           "context"_a, "order"_a = vpt::PrimitiveOrder::MedianSplit)
       .def(
           "add_mesh",
           [](vpt::GpuScene& sc, CArray<float> vertices, CArray<uint32_t> indices,
@@ -175,6 +185,8 @@ NB_MODULE(_core, m) {
       .def("build", &vpt::GpuScene::build)
       .def_prop_ro("env_weight_total", &vpt::GpuScene::env_weight_total)
       .def_prop_ro("blas_build_seconds", &vpt::GpuScene::blas_build_seconds)
+      .def_prop_ro("blas_order_seconds", &vpt::GpuScene::blas_order_seconds)
+      .def_prop_ro("alias_build_seconds", &vpt::GpuScene::alias_build_seconds)
       .def_prop_ro("triangle_count", &vpt::GpuScene::triangle_count);
 
   nb::class_<vpt::ReferenceViewPass>(m, "ReferenceViewPass")
@@ -233,7 +245,8 @@ NB_MODULE(_core, m) {
       .def("features", &vpt::ReferenceViewPass::features)
       .def("stages", &vpt::ReferenceViewPass::stages)
       .def("sbt_regions", &vpt::ReferenceViewPass::sbt_regions)
-      .def_prop_ro("recursion_depth", &vpt::ReferenceViewPass::recursion_depth);
+      .def_prop_ro("recursion_depth", &vpt::ReferenceViewPass::recursion_depth)
+      .def_prop_ro("pipeline_seconds", &vpt::ReferenceViewPass::pipeline_seconds);
 
   m.def(
       "build_alias_table",
@@ -271,7 +284,28 @@ NB_MODULE(_core, m) {
         const size_t n = points.shape(0);
         return to_numpy(vpt::morton_order(points.data(), n), {n});
       },
-      "points"_a, "The permutation the BLAS/TLAS builds submit primitives in (Morton order)");
+      "points"_a, "Permutation by the Morton code of the points (PrimitiveOrder.MORTON)");
+  m.def(
+      "env_sampling_weights",
+      [](CArray<float> rgb, CArray<double> luminance) {
+        if (rgb.ndim() != 3 || rgb.shape(2) != 3) {
+          throw std::invalid_argument("environment must be (H, W, 3) float32");
+        }
+        if (luminance.size() != 3) throw std::invalid_argument("luminance must be 3 floats");
+        const size_t h = rgb.shape(0), w = rgb.shape(1);
+        return to_numpy(vpt::env_sampling_weights(rgb.data(), w, h, luminance.data()), {h * w});
+      },
+      "rgb"_a, "luminance"_a, "The env map's alias-table weights (gpu_scene.env_sampling_weights)");
+  m.def(
+      "median_split_order",
+      [](CArray<float> points) {
+        if (points.ndim() != 2 || points.shape(1) != 3) {
+          throw std::invalid_argument("points must be (N, 3) float32");
+        }
+        const size_t n = points.shape(0);
+        return to_numpy(vpt::median_split_order(points.data(), n), {n});
+      },
+      "points"_a, "Permutation by recursive median cuts (PrimitiveOrder.MEDIAN_SPLIT)");
 
   nb::class_<vpt::ComputeKernel>(m, "ComputeKernel")
       .def(nb::new_([](std::shared_ptr<rhi::Context> ctx, nb::bytes spirv, uint32_t buffers,

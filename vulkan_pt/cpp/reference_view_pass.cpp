@@ -44,7 +44,7 @@ bool PassSettings::operator==(const PassSettings& o) const {
   return width == o.width && height == o.height && max_bounces == o.max_bounces &&
          max_clamp == o.max_clamp && env_sampling == o.env_sampling &&
          directional_lights == o.directional_lights && sampler == o.sampler && seed == o.seed &&
-         accumulate == o.accumulate && nee_only == o.nee_only;
+         accumulate == o.accumulate && nee_only == o.nee_only && aux == o.aux;
 }
 
 bool FrameInputs::operator==(const FrameInputs& o) const {
@@ -176,13 +176,18 @@ std::vector<uint32_t> ReferenceViewPass::specialization() const {
       sc.texture_count() > 0 ? 1u : 0u,                                  // HAS_TEXTURES
       sc.has_alpha() ? 1u : 0u,                                          // HAS_ALPHA
       s.sampler == SamplerKind::Pcg ? 1u : 0u,                           // USE_PCG
+      s.aux ? 1u : 0u,                                                   // WRITE_AUX
+      sc.has_normal_textures() ? 1u : 0u,                                // HAS_NORMAL_TEXTURES
+      sc.has_emissive_textures() ? 1u : 0u,                              // HAS_EMISSIVE_TEXTURES
   };
 }
 
 std::map<std::string, uint32_t> ReferenceViewPass::features() const {
   const auto spec = specialization();
   return {{"HAS_ENV", spec[0]},      {"ENV_NEE", spec[1]},   {"HAS_LIGHTS", spec[2]},
-          {"HAS_TEXTURES", spec[3]}, {"HAS_ALPHA", spec[4]}, {"USE_PCG", spec[5]}};
+          {"HAS_TEXTURES", spec[3]}, {"HAS_ALPHA", spec[4]}, {"USE_PCG", spec[5]},
+          {"WRITE_AUX", spec[6]}, {"HAS_NORMAL_TEXTURES", spec[7]},
+          {"HAS_EMISSIVE_TEXTURES", spec[8]}};
 }
 
 void ReferenceViewPass::ensure_pipeline() {
@@ -196,7 +201,9 @@ void ReferenceViewPass::ensure_pipeline() {
   if (scene_->has_alpha()) desc.any_hit = shaders_.any_hit;
   desc.specialization = spec;
   desc.max_recursion_depth = 2;  // raygen -> closest-hit -> shadow ray
+  const auto t0 = std::chrono::steady_clock::now();
   pipeline_ = rhi::RayTracingPipeline(*ctx_, layout_, desc);
+  pipeline_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   pipeline_spec_ = spec;
 }
 
