@@ -6,8 +6,12 @@
 set -e
 for f in .gpu/debs/*.deb; do dpkg -x "$f" /; done
 ldconfig
-icd=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
-[ -f "$icd" ] && export VK_DRIVER_FILES="$icd"
+# The NVIDIA ICD lives in libGLX_nvidia, which needs glvnd's dispatch libraries (the debs above).
+for icd in /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json /usr/share/vulkan/icd.d/nvidia_icd.json \
+           /etc/vulkan/icd.d/nvidia_icd.json; do
+  [ -f "$icd" ] && { export VK_DRIVER_FILES="$icd"; break; }
+done
+export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
 mkdir -p /tmp/site && tar -xJf .gpu/site.tar.xz -C /tmp/site
 export PYTHONPATH="/tmp/site:$PWD" PATH="$PWD/.gpu/bin:$PATH" VPT_MITSUBA_VARIANT=cuda_ad_rgb
 cmake -S . -B /tmp/vpt-build -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$(command -v python3)" \

@@ -11,7 +11,8 @@ grep -qx "/.gpu/" .git/info/exclude || echo "/.gpu/" >> .git/info/exclude
 rm -rf .gpu && mkdir -p .gpu/debs .gpu/include .gpu/bin /tmp/amd64/partial
 o=(-oAPT::Architecture=amd64 -oAPT::Architectures=amd64 -oDir::State::Lists=/tmp/amd64)
 apt-get "${o[@]}" update >/dev/null
-(cd .gpu/debs && apt-get "${o[@]}" download libvulkan1 2>/dev/null)
+(cd .gpu/debs && apt-get "${o[@]}" download libvulkan1 libglvnd0 libegl1 libgl1 libglx0 libopengl0 \
+  libgles2 2>/dev/null)
 cp -r /usr/include/vulkan /usr/include/vk_video .gpu/include/
 rm -f .gpu/include/vulkan/*.hpp .gpu/include/vulkan/*.cppm  # the C API is what we build with
 cp "$(command -v glslangValidator)" .gpu/bin/
