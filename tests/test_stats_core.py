@@ -138,6 +138,18 @@ def test_bias_interval_covers_the_truth_and_the_detectable_bias_scales():
     assert big.rel_mdb_image < v.rel_mdb_image  # 4x the replicates: about half the bias
 
 
+def test_pilot_weights_are_positive_when_variances_span_many_decades():
+    """A sun beside a shadow: variances from 1e-14 to 1e4 in one image. Every noisy pixel gets a
+    finite positive weight (a summed-area box filter cancelled the small ones to 0 or below)."""
+    rng = np.random.default_rng(4)
+    var = 10.0 ** rng.uniform(-14, -12, (48, 64, 3))
+    var[:24, :32] = 10.0 ** rng.uniform(2, 4, (24, 32, 3))  # the sun, above-left of the shadow
+    mean = np.ones_like(var)
+    with np.errstate(all="raise"):
+        w = pilot_weights(mean, var)
+    assert np.all(np.isfinite(w)) and np.all(w > 0)
+
+
 def test_pilot_weights_skip_noiseless_pixels_and_cap():
     mean = np.ones((8, 8, 3))
     var = np.full((8, 8, 3), 1e-2)

@@ -129,12 +129,12 @@ SMOOTH_RADIUS = 2
 
 
 def _box(x: np.ndarray, r: int) -> np.ndarray:
-    """Mean over a (2r+1)^2 window, clamped at the borders (sums of a summed-area table)."""
-    h, w = x.shape
-    c = np.pad(x, r, mode="edge").cumsum(0).cumsum(1)
-    c = np.pad(c, ((1, 0), (1, 0)))
+    """Mean over a (2r+1)^2 window, clamped at the borders. Summed directly over the window, not
+    by a summed-area table: variances span many decades within one image (a sun beside a
+    shadow), and differences of large cumulative sums cancel the small ones to 0 or below."""
     n = 2 * r + 1
-    return (c[n:, n:] - c[:-n, n:] - c[n:, :-n] + c[:-n, :-n])[:h, :w] / (n * n)
+    windows = np.lib.stride_tricks.sliding_window_view(np.pad(x, r, mode="edge"), (n, n))
+    return windows.mean(axis=(-2, -1))
 
 
 def pilot_weights(mean: np.ndarray, variance: np.ndarray) -> np.ndarray:
