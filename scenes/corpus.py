@@ -119,7 +119,9 @@ def cornell() -> SceneSpec:
     return SceneSpec(
         "cornell", b, None, w, h, spp=128, max_bounces=4, directional_lights=True,
         tests=["smoke", "validate", "directional"],
-        validate=_budget(64, 64, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
+        # The pass's noise dominates here (3x Mitsuba's per sample): its samples tripled.
+        validate=_budget(64, 64, spp=192, replicates=16, reference_spp=128,
+                         reference_replicates=16),
         description="Open-front Cornell box (red left, green right, single-sided walls facing "
                     "in) with a glossy dielectric and a gold sphere, lit only by a directional "
                     "light entering through the open front from above; no environment.")
@@ -393,7 +395,8 @@ def default() -> SceneSpec:
     return SceneSpec(
         "default", b, pg.env_sky(256, 128, sun_uv=(0.62, 0.28)), w, h, spp=256, max_bounces=4,
         directional_lights=None, tests=["default", "smoke", "validate", "env_nee"],
-        validate=_budget(48, 48, spp=128, replicates=16, reference_spp=128,
+        # Mitsuba's noise dominates here (the sun; its independent sampler): its samples x8.
+        validate=_budget(48, 48, spp=128, replicates=16, reference_spp=1024,
                          reference_replicates=16),
         description="The README's main scene: gold, red plastic, blue rough and mirror spheres "
                     "on a checker floor (base colour + metallicRoughness textures) under the "
