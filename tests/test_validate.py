@@ -103,8 +103,11 @@ def test_a_bias_in_one_tile_is_caught_at_the_tile_level(cornell):
 def test_one_biased_pixel_is_caught_at_the_pixel_level(cornell):
     plan, a, b = cornell
     biased = a.copy()
-    sd = a[:, 30, 30, 1].std(ddof=1)
-    biased[:, 30, 30, 1] += 12 * sd  # one pixel, one channel: invisible in any aggregate
+    # 12 per-replicate standard deviations of both sides together (the pixel's Welch t is then
+    # 12 sqrt(K) / sqrt(2) or more), whichever side's noise dominates there: one pixel, one
+    # channel, invisible in any aggregate.
+    sd = np.sqrt(a[:, 30, 30, 1].var(ddof=1) + b[:, 30, 30, 1].var(ddof=1))
+    biased[:, 30, 30, 1] += 12 * sd
     v = compare_images(biased, b, ALPHA, plan.weights)
     assert not v.passed and v.level("pixel").worst["index"] == [30, 30, 1]
     assert v.level("image").p_value > ALPHA
