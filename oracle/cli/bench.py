@@ -22,7 +22,13 @@ from oracle.bench.scaling import (
     sphere_mesh,
 )
 from oracle.bench.table import one_time_table, scaling_table, throughput_table
-from oracle.cli.common import DEFAULT_SCENE, add_camera_option, require, write_json
+from oracle.cli.common import (
+    DEFAULT_SCENE,
+    add_camera_option,
+    check_shader_dir,
+    require,
+    write_json,
+)
 from oracle.cli.limits import (
     MAX_BENCH_TRIANGLES,
     MAX_REPLICATES,
@@ -113,8 +119,7 @@ def check_options(args: argparse.Namespace) -> None:
     for w, h in args.alias_sizes:
         check_int("--alias-sizes", w, 2, MAX_ALIAS_SIDE)
         check_int("--alias-sizes", h, 2, MAX_ALIAS_SIDE // 2)
-    if args.shader_dir is not None and not args.shader_dir.is_dir():
-        raise InputError(args.shader_dir, "--shader-dir is not a folder")
+    check_shader_dir(args.shader_dir)
     if args.json is not None:
         check_output_file(args.json, "--json")
 

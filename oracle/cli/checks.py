@@ -9,11 +9,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from oracle.cli.common import write_json
+from oracle.cli.common import check_shader_dir, write_json
 from oracle.cli.limits import MAX_CHI2_SAMPLES, MIN_CHI2_SAMPLES, check_int
 from oracle.cli.output_paths import check_output_file
 from oracle.shader_checks.records import ENV_SAMPLES
-from scenes.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -37,8 +36,7 @@ def run(args: argparse.Namespace) -> int:
     from vulkan_pt.renderer import open_context
 
     check_int("--env-samples", args.env_samples, MIN_CHI2_SAMPLES, MAX_CHI2_SAMPLES)
-    if args.shader_dir is not None and not args.shader_dir.is_dir():
-        raise InputError(args.shader_dir, "--shader-dir is not a folder")
+    check_shader_dir(args.shader_dir)
     if args.json is not None:
         check_output_file(args.json, "--json")
     ctx = open_context("lavapipe")

@@ -15,6 +15,7 @@ import math
 from pathlib import Path
 
 from oracle.atomic_write import write_text_atomic
+from oracle.cli.common import check_shader_dir
 from oracle.cli.limits import MAX_CHI2_SAMPLES, MIN_CHI2_SAMPLES, check_int
 from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.shader_checks.chi2_grid import (
@@ -71,8 +72,7 @@ def check_options(args: argparse.Namespace) -> None:
         value = getattr(args, option)
         if value is not None and not math.isfinite(value):
             raise InputError(None, f"--{option} {value} must be finite")
-    if args.shader_dir is not None and not args.shader_dir.is_dir():
-        raise InputError(args.shader_dir, "--shader-dir is not a folder")
+    check_shader_dir(args.shader_dir)
     if args.json is not None:
         check_output_file(args.json, "--json")
     check_output_folder(args.dump_dir, "--dump-dir")

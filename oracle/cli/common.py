@@ -13,6 +13,7 @@ from types import ModuleType
 from oracle.atomic_write import write_text_atomic
 from oracle.cli.limits import MAX_BOUNCES, MAX_SEED, MAX_SPP, check_image_size, check_int
 from scenes import Manifest, Scene, load_scene
+from scenes.errors import InputError
 from scenes.settings import RenderSettings
 
 EXIT_BAD_INPUT = 2
@@ -50,6 +51,12 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
         "--seed", type=int, default=0, help="render seed (replicates use distinct seeds)"
     )
     p.add_argument("--strict", action="store_true", help="unsupported glTF features are errors")
+
+
+def check_shader_dir(path: Path | None) -> None:
+    """``--shader-dir``, when given, must be a folder: refused before any device opens."""
+    if path is not None and not path.is_dir():
+        raise InputError(path, "--shader-dir is not a folder")
 
 
 def add_camera_option(p: argparse.ArgumentParser) -> None:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from oracle.cli.common import require, write_json
+from oracle.cli.common import check_shader_dir, require, write_json
 from oracle.cli.output_paths import check_output_folder
 from oracle.verdicts.convergence import ConvergeConfig, converge_scene, scene_settings
 from oracle.verdicts.validate import corpus
@@ -51,8 +51,7 @@ def run(args: argparse.Namespace) -> int:
     for path in args.scenes:
         if not path.is_file():
             raise InputError(path, "scene file not found")
-    if args.shader_dir is not None and not args.shader_dir.is_dir():
-        raise InputError(args.shader_dir, "--shader-dir is not a folder")
+    check_shader_dir(args.shader_dir)
     check_output_folder(args.output, "--output")
     require("mitsuba", "vpt converge")
     from vulkan_pt.renderer import open_context

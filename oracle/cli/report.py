@@ -17,7 +17,7 @@ from typing import Any
 from tqdm import tqdm
 
 from oracle.cli import calibrate, checks, chi2, converge, mutants, stress, validate
-from oracle.cli.common import write_json
+from oracle.cli.common import check_shader_dir, write_json
 from oracle.cli.output_paths import check_output_folder
 from oracle.report import data as files
 from oracle.verdicts.validate import SCENES_DIR, corpus
@@ -129,8 +129,7 @@ def run(args: argparse.Namespace) -> int:
         if not path.is_file():
             raise InputError(path, "scene file not found")
         load_scene(path)  # a broken scene is exit 2 before any step runs or anything is written
-    if args.shader_dir is not None and not args.shader_dir.is_dir():
-        raise InputError(args.shader_dir, "--shader-dir is not a folder")
+    check_shader_dir(args.shader_dir)
     check_output_folder(args.output, "--output")
     args.output.mkdir(parents=True, exist_ok=True)
 

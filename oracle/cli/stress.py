@@ -18,7 +18,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from oracle.cli.common import require, write_json
+from oracle.cli.common import check_shader_dir, require, write_json
 from oracle.cli.limits import check_finite
 from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.verdicts.stress import (
@@ -79,8 +79,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.json, "--json")
     if args.out is not None:
         check_output_folder(args.out, "--out")
-    if args.shader_dir is not None and not args.shader_dir.is_dir():
-        raise InputError(args.shader_dir, "--shader-dir is not a folder")
+    check_shader_dir(args.shader_dir)
     cases = _select(args)
     if args.list:
         for c in cases:

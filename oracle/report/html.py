@@ -79,6 +79,11 @@ def interval(ref: Ref | None, spec: str = ".3g", scale: float = 1.0) -> str:
     return f"[{num(ref[0], spec, scale)}, {num(ref[1], spec, scale)}]"
 
 
+def status_cell(passed: bool) -> str:
+    """A table row's own verdict: "ok", or a bold FAIL that stands out in a long table."""
+    return "ok" if passed else "<b>FAIL</b>"
+
+
 def badge(passed: bool | None) -> str:
     if passed is None:
         return '<span class="badge none">NOT RUN</span>'

@@ -20,7 +20,7 @@ from oracle.report.data import (
     Ref,
     ReportData,
 )
-from oracle.report.html import badge, esc, interval, num, page, source, table
+from oracle.report.html import badge, esc, interval, num, page, source, status_cell, table
 from oracle.report.images import DIVERGING, colorbar, colormap, img, png_uri
 from oracle.report.svgplot import bars
 
@@ -58,10 +58,6 @@ def scenes_section(data: ReportData) -> str:
             + source(VALIDATE, "converge/converge.json"))
 
 
-ROUGHNESS_ROWS = (1e-3, 0.01, 0.05, 0.2, 0.5, 1.0)  # the grid's axes (chi2_grid.py)
-THETA_COLUMNS = (0.0, 30.0, 60.0, 85.0, 89.5)
-
-
 def _p_cell(rec: Ref | None) -> str:
     """A grid cell coloured by -log10 p against -log10 of its level: dark = far from failing;
     bright = near it; red outline = failed."""
@@ -82,6 +78,10 @@ def _p_cell(rec: Ref | None) -> str:
 
 def _p_grids(recs: list[Ref]) -> str:
     """p-values over roughness x incidence, one small table per lobe and material."""
+    # The axes are the grid's own values, read off the records (the report imports no
+    # shader-check code): roughness down, incidence across.
+    roughness_rows = sorted({r.value["point"]["roughness"] for r in recs} - {None})
+    theta_columns = sorted({r.value["point"]["theta_deg"] for r in recs})
     by_block: dict[str, dict[tuple[float | None, float], Ref]] = {}
     for r in recs:
         pt = r.value["point"]
@@ -90,16 +90,16 @@ def _p_grids(recs: list[Ref]) -> str:
         by_block.setdefault(block, {})[(pt["roughness"], pt["theta_deg"])] = r
     out = []
     for block, cells in by_block.items():
-        rows = [r for r in ROUGHNESS_ROWS if any((r, t) in cells for t in THETA_COLUMNS)]
+        rows = [r for r in roughness_rows if any((r, t) in cells for t in theta_columns)]
         if not rows:  # the diffuse lobe: no roughness axis
             rows = [None]
         body = []
         for rough in rows:
             label = "any" if rough is None else f"{rough:g}"
             body.append(f"<tr><th>{label}</th>"
-                        + "".join(_p_cell(cells.get((rough, t))) for t in THETA_COLUMNS)
+                        + "".join(_p_cell(cells.get((rough, t))) for t in theta_columns)
                         + "</tr>")
-        head = "".join(f'<th class="n">{t:g}°</th>' for t in THETA_COLUMNS)
+        head = "".join(f'<th class="n">{t:g}°</th>' for t in theta_columns)
         out.append(f"<figure><table><tr><th>roughness \\ θ</th>{head}</tr>{''.join(body)}"
                    f"</table><figcaption>{esc(block)}</figcaption></figure>")
     return '<div class="row">' + "".join(out) + "</div>"
@@ -133,7 +133,7 @@ def chi2_section(data: ReportData) -> str:
             "The chi-square grid", CHI2, "vpt chi2 --json DIR/chi2.json")
     recs = list(data.chi2)
     failed = [r for r in recs if not r.value["passed"]]
-    rows = [("ok" if r.value["passed"] else "<b>FAIL</b>", esc(r.value["key"]),
+    rows = [(status_cell(r.value["passed"]), esc(r.value["key"]),
              num(r["p_value"]), num(r["level"], ".3g"), num(r["statistic"], ".1f"),
              num(r["dof"], "d")) for r in recs]
     shown = [m for m in (_table_maps(data, r) for r in failed
@@ -162,7 +162,7 @@ def checks_section(data: ReportData) -> str:
             "The MIS and alias-table checks", CHECKS, "vpt checks --json DIR/checks.json")
     recs = list(data.checks["checks"])
     failed = sum(not r.value["passed"] for r in recs)
-    rows = [("ok" if r.value["passed"] else "<b>FAIL</b>", esc(r.value["group"]),
+    rows = [(status_cell(r.value["passed"]), esc(r.value["group"]),
              esc(r.value["case"]), esc(r.value["name"]), num(r["worst"], ".3g"),
              esc(r.value["summary"])) for r in recs]
     return (f"<h2>{title} {badge(failed == 0)}</h2>"
@@ -188,7 +188,7 @@ def stress_section(data: ReportData) -> str:
     rows = []
     for r in recs:
         d = r.value
-        status = ("ok" if d["passed"] else "<b>FAIL</b>") + (
+        status = status_cell(d["passed"]) + (
             " (expected failure, detected)" if d["expected_failure"] and d["detected"] else "")
         energy = r.get("energy")
         e = (f'{num(energy["measured"], ".6g")} vs {num(energy["expected"], ".6g")}'

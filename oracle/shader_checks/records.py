@@ -56,9 +56,10 @@ def mis_records(ctx: Any, shader_dir: Path | None) -> list[CheckRecord]:
 
 
 def env_records(ctx: Any, shader_dir: Path | None, samples: int = ENV_SAMPLES,
-                progress: Callable[[str], None] | None = None) -> list[CheckRecord]:
+                progress: Callable[[str], None] | None = None
+                ) -> tuple[list[CheckRecord], float]:
     """Per map: the alias table's implied pmf, texel and direction chi-square, the pdf's
-    integral and the pointwise pdf."""
+    integral and the pointwise pdf; and the per-map level they were judged at."""
     maps = env_checks.sampling_maps()
     level = sidak(ENV_ALPHA, len(maps))
     out = []
@@ -77,17 +78,18 @@ def env_records(ctx: Any, shader_dir: Path | None, samples: int = ENV_SAMPLES,
         if progress is not None:
             progress(f"env {name}: " + ", ".join(
                 f"{r.name} {'ok' if r.passed else 'FAILED'}" for r in results))
-    return out
+    return out, level
 
 
 def all_records(ctx: Any, shader_dir: Path | None, samples: int = ENV_SAMPLES,
                 progress: Callable[[str], None] | None = None) -> dict[str, Any]:
-    records = mis_records(ctx, shader_dir) + env_records(ctx, shader_dir, samples, progress)
+    env, env_level = env_records(ctx, shader_dir, samples, progress)
+    records = mis_records(ctx, shader_dir) + env
     return {
         "passed": all(bool(r.result.passed) for r in records),
         "env_samples": samples,
         "env_alpha": ENV_ALPHA,
-        "env_level": sidak(ENV_ALPHA, len(env_checks.sampling_maps())),
+        "env_level": env_level,
         "shader_dir": str(shader_dir) if shader_dir is not None else "built-in",
         "checks": [r.to_json() for r in records],
     }

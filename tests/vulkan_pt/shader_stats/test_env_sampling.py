@@ -23,16 +23,13 @@ MAPS = env_checks.sampling_maps()
 LEVEL = sidak(ALPHA, len(MAPS))
 
 
-def _weights(pixels: np.ndarray) -> np.ndarray:
-    return env_checks.texel_weights(pixels)
-
-
 @pytest.fixture(scope="module", params=list(MAPS))
 def env_case(request, ctx, shader_dir):
     px, rot, scale, sub = MAPS[request.param]
     table = EnvTable.from_pixels(px, rot, scale)
     kernels = EnvKernels(ctx, table, shader_dir)
-    return request.param, table, _weights(px), kernels, env_checks.draw(kernels, SAMPLES, 1), sub
+    samples = env_checks.draw(kernels, SAMPLES, 1)
+    return request.param, table, env_checks.texel_weights(px), kernels, samples, sub
 
 
 def test_alias_implied_pmf(env_case):
@@ -103,7 +100,7 @@ def _mutant_case(ctx, mutant, name: str):
     px, rot, scale, sub = MAPS[name]
     table = EnvTable.from_pixels(px, rot, scale)
     kernels = EnvKernels(ctx, table, mutant)
-    return table, _weights(px), kernels, env_checks.draw(kernels, SAMPLES, 1), sub
+    return table, env_checks.texel_weights(px), kernels, env_checks.draw(kernels, SAMPLES, 1), sub
 
 
 @mutants("env_chi2_texel")
@@ -162,7 +159,7 @@ def huge_map():
     rng = np.random.default_rng(5)
     px = rng.random((h, w, 3), dtype=np.float32)
     px[100:110, 2000:2010] = 5000.0  # a sun
-    weights = _weights(px)
+    weights = env_checks.texel_weights(px)
     t0 = time.perf_counter()
     table = EnvTable.from_weights(weights)
     return table, weights, time.perf_counter() - t0
