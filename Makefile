@@ -1,6 +1,6 @@
 # The two commands of the README:
 #   make run   - set up everything that is missing, then the main job: render the default scene,
-#                validate the quick scene set against Mitsuba and write the HTML report
+#                validate the quick scene against Mitsuba and write the HTML report (--quick)
 #   make test  - set up everything that is missing, then the test suite
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -24,8 +24,10 @@ $(STAMP): $(CPP_SOURCES) | setup
 
 build: setup $(STAMP)
 
+# The main job: seconds for the render (16 spp at the manifest's 256x256), minutes in all
+# (docs/report.md, "The quick subset", has the measured figures).
 run: build
-	$(VENV)/bin/vpt render scenes/default.json -o out/default.exr --stats-json out/default.json
+	$(VENV)/bin/vpt render scenes/default.json --spp 16 -o out/default.exr --stats-json out/default.json
 	$(VENV)/bin/vpt report --quick -o reports/out
 	@echo "make run: report at $(CURDIR)/reports/out/index.html"
 
@@ -36,7 +38,8 @@ test: build
 bench: build
 	$(VENV)/bin/vpt bench --json out/bench.json
 
-# issue 11: the Vulkan pass against Mitsuba on the corpus (docs/performance.md)
+# the Vulkan pass against Mitsuba on the corpus, with the pre-speed-work configuration beside it
+# (docs/performance.md)
 bench-compare: build
 	$(VENV)/bin/vpt bench --compare --before --json docs/figures/bench_compare.json
 

@@ -9,8 +9,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from oracle.atomic_write import atomic_output
 from scenes.errors import InputError
+from vpt_common.atomic_write import atomic_output
+from vpt_common.exr import read_channels
 
 # Attributes OpenEXR writes itself; callers' string attributes must not shadow them.
 _RESERVED = frozenset(
@@ -105,18 +106,9 @@ def read_exr_channels(path: Path) -> dict[str, np.ndarray]:
 
 
 def _read_channels(path: Path) -> tuple[dict[str, np.ndarray], dict[str, str]]:
-    import OpenEXR
-
     if not path.is_file():
         raise InputError(path, "EXR file not found")
-    try:
-        # Copy inside the block: the binding clears header() when the file closes.
-        with OpenEXR.File(str(path), separate_channels=True) as f:
-            attributes = {k: v for k, v in f.header().items() if isinstance(v, str)}
-            channels = {name: np.array(ch.pixels) for name, ch in f.channels().items()}
-    except Exception as exc:  # the binding raises bare RuntimeError/ValueError/OSError
-        raise InputError(path, f"cannot read OpenEXR file ({exc})") from exc
-    return channels, attributes
+    return read_channels(path)
 
 
 def aces_fitted(rgb: np.ndarray) -> np.ndarray:

@@ -28,6 +28,7 @@ from oracle.stats.replicates import ReplicateResult, replicate_seed
 from scenes.errors import InputError
 from scenes.model import Scene
 from scenes.settings import RenderSettings
+from vpt_common.atomic_write import atomic_file
 
 MAX_SAMPLES_PER_PASS = 1 << 24  # lanes of one Mitsuba wavefront (memory, not speed)
 CACHE_FORMAT = "2"
@@ -150,22 +151,19 @@ def _load_cached(
 
 
 def _store(cache_dir: Path, result: ReplicateResult) -> None:
-    cache_dir.mkdir(parents=True, exist_ok=True)
     key = result.info["cache_key"]
-    tmp_npz = cache_dir / f".{key}.{os.getpid()}.npz"
-    tmp_json = cache_dir / f".{key}.{os.getpid()}.json"
-    np.savez_compressed(
-        tmp_npz,
-        mean=result.mean,
-        variance_of_mean=result.variance_of_mean,
-        images=result.images,
-    )
     info = result.summary()
     info["info"] = {k: v for k, v in info["info"].items() if k != "cache_hit"}
-    tmp_json.write_text(json.dumps(info, indent=1, sort_keys=True))
     # npz first, json last: a reader finds the json only once both are complete
-    os.replace(tmp_npz, cache_dir / f"{key}.npz")
-    os.replace(tmp_json, cache_dir / f"{key}.json")
+    with atomic_file(cache_dir / f"{key}.npz") as tmp, open(tmp, "wb") as f:
+        np.savez_compressed(  # a file object: savez would append .npz to a name
+            f,
+            mean=result.mean,
+            variance_of_mean=result.variance_of_mean,
+            images=result.images,
+        )
+    with atomic_file(cache_dir / f"{key}.json") as tmp:
+        tmp.write_text(json.dumps(info, indent=1, sort_keys=True))
 
 
 # ---------------------------------------------------------------------- rendering
@@ -187,39 +185,58 @@ def _render_replicate(mi_scene, settings: RenderSettings, rep_seed: int) -> np.n
     return total / settings.spp
 
 
-def render_reference(
-    scene: Scene,
-    settings: RenderSettings,
-    replicates: int = 4,
-    cache_dir: Path | None = None,
+def reference_cache_lookup(
+    scene: Scene, settings: RenderSettings, replicates: int, cache_dir: Path | None = None,
     use_cache: bool = True,
-) -> ReplicateResult:
-    """Render (or load from the cache) K = ``replicates`` independent Mitsuba replicates."""
-    from reference.exporter import export_dict
+) -> tuple[str, ReplicateResult | None]:
+    """(cache key, the cached result or None): what a request needs before anything renders."""
     from reference.mitsuba_env import init_mitsuba
 
     if not isinstance(replicates, int) or replicates < 2:
         raise InputError(None, f"replicates={replicates!r}: need >= 2 for a variance estimate")
     settings.validate()
-    variant = init_mitsuba()
-    import mitsuba as mi
-
-    key = cache_key(scene, settings, replicates, variant)
+    key = cache_key(scene, settings, replicates, init_mitsuba())
+    if not use_cache:
+        return key, None
     cache_dir = Path(cache_dir) if cache_dir is not None else default_cache_dir()
-    if use_cache:
-        cached = _load_cached(cache_dir, key, (settings.height, settings.width, 3))
-        if cached is not None:
-            return cached
+    return key, _load_cached(cache_dir, key, (settings.height, settings.width, 3))
+
+
+def render_replicate_range(
+    scene: Scene, settings: RenderSettings, first: int, stop: int
+) -> tuple[list[np.ndarray], list[int], list[float]]:
+    """(images, seeds, seconds) of replicates [first, stop): replicate k renders with
+    ``replicate_seed(settings.seed, k)`` whatever else is rendered, so ranges rendered anywhere
+    stack into the replicates of one request bit for bit."""
+    from reference.exporter import export_dict
+    from reference.mitsuba_env import init_mitsuba
+
+    settings.validate()
+    init_mitsuba()
+    import mitsuba as mi
 
     mi_scene = mi.load_dict(export_dict(scene, settings))
     images, walls, seeds = [], [], []
-    for k in range(replicates):
+    for k in range(first, stop):
         seed = replicate_seed(settings.seed, k, "mitsuba")
         start = time.perf_counter()
         images.append(_render_replicate(mi_scene, settings, seed))
         walls.append(time.perf_counter() - start)
         seeds.append(seed)
-    result = ReplicateResult.from_images(
+    return images, seeds, walls
+
+
+def reference_result(
+    images: list[np.ndarray], seeds: list[int], walls: list[float], settings: RenderSettings,
+    key: str,
+) -> ReplicateResult:
+    """The request's result from its replicates, with the provenance the cache keeps."""
+    from reference.mitsuba_env import init_mitsuba
+
+    variant = init_mitsuba()
+    import mitsuba as mi
+
+    return ReplicateResult.from_images(
         "mitsuba", images, seeds, settings.spp, walls,
         info={
             "variant": variant,
@@ -229,9 +246,30 @@ def render_reference(
             "settings": settings.to_json(),
         },
     )
+
+
+def store_reference(result: ReplicateResult, cache_dir: Path | None = None) -> None:
+    """Into the cache, atomically; a cache that cannot be written is a warning."""
+    cache_dir = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    try:
+        _store(cache_dir, result)
+    except OSError as exc:  # the result is good; only the next run pays for the failure
+        warnings.warn(f"{cache_dir}: reference not cached ({exc})", stacklevel=3)
+
+
+def render_reference(
+    scene: Scene,
+    settings: RenderSettings,
+    replicates: int = 4,
+    cache_dir: Path | None = None,
+    use_cache: bool = True,
+) -> ReplicateResult:
+    """Render (or load from the cache) K = ``replicates`` independent Mitsuba replicates."""
+    key, cached = reference_cache_lookup(scene, settings, replicates, cache_dir, use_cache)
+    if cached is not None:
+        return cached
+    images, seeds, walls = render_replicate_range(scene, settings, 0, replicates)
+    result = reference_result(images, seeds, walls, settings, key)
     if use_cache:
-        try:
-            _store(cache_dir, result)
-        except OSError as exc:  # the result is good; only the next run pays for the failure
-            warnings.warn(f"{cache_dir}: reference not cached ({exc})", stacklevel=2)
+        store_reference(result, cache_dir)
     return result

@@ -15,6 +15,15 @@ DEFAULT_VARIANT = "llvm_ad_rgb"
 # Another RGB variant for the whole process (cuda_ad_rgb on an NVIDIA machine): the plugins
 # register for the variant set first, at import, so it is chosen before any Mitsuba object.
 VARIANT_ENV = "VPT_MITSUBA_VARIANT"
+GPU_VARIANT = "cuda_ad_rgb"
+
+
+def variant_for_device(device: str) -> str | None:
+    """The variant a run on ``device`` asks for: $VPT_MITSUBA_VARIANT when set, else CUDA beside
+    the pass on the GPU (``--device gpu``), else None (init_mitsuba's default)."""
+    if os.environ.get(VARIANT_ENV):
+        return None
+    return GPU_VARIANT if device == "gpu" else None
 
 
 def init_mitsuba(prefer: str | None = None) -> str:

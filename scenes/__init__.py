@@ -24,7 +24,12 @@ from scenes.model import (
     TextureRef,
 )
 
+# The corpus (manifests and their glTF / bin / png / exr files) ships inside this package: found
+# next to this file in a checkout and in an installed wheel alike.
+CORPUS_DIR = Path(__file__).resolve().parent
+
 __all__ = [
+    "CORPUS_DIR",
     "AlphaMode",
     "Camera",
     "DirectionalLight",

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scenes import procedural as pg
+from scenes import rosetta_closed_forms as cf
 from scenes import textures as tx
 from scenes.gltf_builder import CLAMP_TO_EDGE, MIRRORED_REPEAT, REPEAT, GltfBuilder, MaterialSpec
 from scenes.transforms import axis_angle, facing, look_at, trs_matrix
@@ -46,8 +47,8 @@ def _budget(width: int, height: int, *, spp: int, replicates: int, reference_spp
 
 
 def _camera(b: GltfBuilder, w: int, h: int, eye: Sequence[float], target: Sequence[float],
-            yfov_deg: float, parent: int | None = None) -> int:
-    cam = b.add_camera(math.radians(yfov_deg), w / h)
+            yfov_deg: float, parent: int | None = None, znear: float = 0.01) -> int:
+    cam = b.add_camera(math.radians(yfov_deg), w / h, znear=znear)
     t, r = look_at(eye, target)
     return b.add_node("camera", camera=cam, translation=t, rotation=r, parent=parent)
 
@@ -70,6 +71,10 @@ def _sphere_at(b: GltfBuilder, name: str, material: int, center: Sequence[float]
     """A unit sphere scaled by its node, so every sphere shares one set of vertex accessors."""
     return _object(b, name, pg.uv_sphere(1.0), material, translation=center,
                    scale=(radius, radius, radius), parent=parent)
+
+
+# The builders other scene catalogues share (oracle/verdicts/stress_scenes.py).
+validate_budget, add_camera, add_object = _budget, _camera, _object
 
 
 # -- scenes ----------------------------------------------------------------------------------------
@@ -465,7 +470,7 @@ def instances() -> SceneSpec:
                     "extension), under a dim uniform env.")
 
 
-# -- glTF features (issue 13): each supported row of docs/gltf-features.md has a scene here ----
+# -- glTF features: each supported row of docs/gltf-features.md has a scene here --------------
 
 
 def _grid(n: int, size: float) -> pg.MeshData:
@@ -618,8 +623,190 @@ def gltf_encodings() -> SceneSpec:
                     "sparse substitutions (its middle pushed forward).")
 
 
+# -- Rosetta conventions: closed-form answers for what the loader decides ----------------------
+# Each scene is six emissive panels in front of a camera at the origin (no environment, no
+# light, base colours black, max_bounces 0: a panel's 4 % specular would otherwise mirror the
+# others' emission), laid out and judged by scenes/rosetta_closed_forms.py; the Vulkan
+# replicates are tested against that closed form, not against Mitsuba (both read the scene
+# through this loader, so no comparison of the two can see a convention it gets wrong).
+
+
+def _convention_scene(name: str, b: GltfBuilder, what: str) -> SceneSpec:
+    cam = b.add_camera(cf.YFOV, cf.WIDTH / cf.HEIGHT)
+    b.add_node("camera", camera=cam)  # identity: at the origin looking along -Z, +Y up
+    return SceneSpec(
+        name, b, None, cf.WIDTH, cf.HEIGHT, spp=16, max_bounces=0, directional_lights=None,
+        tests=["rosetta", "closed_form", "gltf_features"],
+        description=f"{what} Camera at the origin looking along -Z, yfov 90 deg, aspect 1.5; "
+                    "six panels in a 3 x 2 grid of 32-pixel cells, lit by nothing but their "
+                    "own emission; each pixel's value is known in closed form "
+                    "(scenes/rosetta_closed_forms.py).")
+
+
+def _emitter(b: GltfBuilder, name: str, emission: Sequence[float], **extra: object) -> int:
+    return b.add_material(MaterialSpec(name, base_color=(0.0, 0.0, 0.0, 1.0), roughness=1.0,
+                                       emissive=tuple(emission), **extra))  # type: ignore[arg-type]
+
+
+def rosetta_texture_transform() -> SceneSpec:
+    b = GltfBuilder()
+    grid = b.add_texture("grid", cf.grid_texture())
+    card = pg.quad(1.0, 1.0)
+    params = (cf.TT_OFFSET, cf.TT_ROTATION, cf.TT_SCALE, cf.TT_EXAMPLE, cf.TT_ALL,
+              cf.TT_TEXCOORD)
+    for panel, ext in zip(cf.texture_transform_panels(), params, strict=True):
+        mat = _emitter(b, panel.name, (1.0, 1.0, 1.0), emissive_texture=grid, texture_info={
+            "emissiveTexture": {"texCoord": 0, "extensions": {"KHR_texture_transform": ext}}})
+        uvs1 = np.ascontiguousarray(np.c_[1.0 - card.uvs[:, 0], card.uvs[:, 1]])
+        mesh = b.add_mesh(panel.name, material=mat, uvs1=uvs1 if "texCoord" in ext else None,
+                          **card.arrays())
+        b.add_node(panel.name, mesh=mesh, translation=panel.world_centre())
+    return _convention_scene(
+        "rosetta_texture_transform", b,
+        "KHR_texture_transform on an emissive 4 x 4 grid of colours (REPEAT): offset alone, "
+        "rotation alone, anisotropic scale alone (top row); the extension's own example "
+        "(offset (0, 1), rotation pi/2, scale 0.5: the lower-left quadrant turned clockwise), "
+        "all three with anisotropic scale (T R S, not T S R), and the extension's texCoord 1 "
+        "overriding the textureInfo's 0 (TEXCOORD_1 = (1 - u, v)).")
+
+
+def rosetta_materials() -> SceneSpec:
+    b = GltfBuilder()
+    card = pg.quad(1.0, 1.0)
+    back_card = pg.quad(2.0, 2.0)  # at z = -2 it covers the same 32-pixel cell
+    p = {panel.name: panel for panel in cf.material_panels()}
+    grey = b.add_texture("grey", np.full((4, 4, 3), cf.GREY_SRGB, np.uint8))
+
+    def put(name: str, mat: int, mesh: pg.MeshData = card, depth: float = 1.0,
+            **node: object) -> None:
+        x, y, _ = p[name].world_centre()
+        _object(b, f"{name}_{depth:g}", mesh, mat, translation=(x * depth, y * depth, -depth),
+                **node)
+
+    put("strength", _emitter(b, "strength", cf.EMISSIVE_FACTOR,
+                             emissive_strength=cf.EMISSIVE_STRENGTH))
+    put("emissive_srgb", _emitter(b, "emissive_srgb", (1.0, 1.0, 1.0), emissive_texture=grey))
+    behind = _emitter(b, "behind", cf.MASK_BEHIND)
+    for name, alpha in (("mask_default_cut", cf.MASK_ALPHA_BELOW),
+                        ("mask_at_cutoff", cf.MASK_ALPHA_AT)):
+        front = b.add_material(MaterialSpec(name, base_color=(0.0, 0.0, 0.0, alpha),
+                                            emissive=cf.MASK_FRONT, alpha_mode="MASK",
+                                            alpha_cutoff=None))  # the default is tested
+        put(name, front)
+        put(name, behind, back_card, depth=2.0)
+    turned = axis_angle((0, 1, 0), 180.0)  # facing -Z: the camera sees its back
+    put("single_sided_back", _emitter(b, "single_sided", cf.SIDES_EMISSION), rotation=turned)
+    put("double_sided_back", _emitter(b, "double_sided", cf.SIDES_EMISSION, double_sided=True),
+        rotation=turned)
+    return _convention_scene(
+        "rosetta_materials", b,
+        "Material conventions on emissive panels: emissive factor times "
+        "KHR_materials_emissive_strength; an sRGB-decoded uniform emissive texture; two MASK "
+        "panels without alphaCutoff (default 0.5) in front of a second emitter, alpha 0.45 "
+        "(cut: the emitter behind shows) and alpha 0.5 (kept); the back of a panel without "
+        "doubleSided (black) and of one with doubleSided true (emitting).")
+
+
+def rosetta_geometry() -> SceneSpec:
+    b = GltfBuilder()
+    p = {panel.name: panel for panel in cf.geometry_panels()}
+    glow = {name: _emitter(b, name, panel.radiance) for name, panel in p.items()}
+    x, y, z = p["trs"].world_centre()
+    _object(b, "trs", pg.quad(1.0, 1.0), glow["trs"], translation=(x, y, z),
+            rotation=axis_angle((0, 0, 1), 90.0), scale=cf.TRS_SCALE)
+    # KHR_mesh_quantization: normalized unsigned byte positions from the cell's lower left.
+    b.use_extension("KHR_mesh_quantization")
+    e = cf.U8_EXTENT
+    u8 = np.array([[0, e, 0], [e, e, 0], [0, 0, 0], [e, 0, 0]], np.uint8)  # TL, TR, BL, BR
+    quad = pg.quad(1.0, 1.0)
+    mesh = b.add_mesh("u8_positions", u8, quad.indices, glow["u8_positions"],
+                      normals=quad.normals, encodings={"POSITION": (np.uint8, True)})
+    x, y, z = p["u8_positions"].world_centre()
+    b.add_node("u8_positions", mesh=mesh, translation=(x - 0.5, y - 0.5, z))
+    # Sparse: the left half of the cell, its right vertices substituted further right.
+    half = pg.quad_from_frame((-0.25, 0, 0), (0.25, 0, 0), (0, 0.5, 0))
+    mesh = b.add_mesh("sparse", half.positions, half.indices, glow["sparse"],
+                      normals=half.normals)
+    moved = half.positions[list(cf.SPARSE_INDICES)].copy()
+    moved[:, 0] = cf.SPARSE_X
+    b.add_sparse(b.mesh_accessor(mesh, "POSITION"), cf.SPARSE_INDICES, moved)
+    b.add_node("sparse", mesh=mesh, translation=p["sparse"].world_centre())
+    x, y, z = p["matrix"].world_centre()
+    _object(b, "matrix", pg.quad(1.0, 1.0), glow["matrix"],
+            matrix=trs_matrix(translation=(x - 0.25, y, z), scale=(0.5, 1.0, 1.0)))
+    parent = b.add_node("hierarchy_parent", translation=p["hierarchy"].world_centre(),
+                        rotation=axis_angle((0, 0, 1), 90.0))
+    _object(b, "hierarchy_child", pg.quad(0.5, 0.5), glow["hierarchy"],
+            translation=(0.0, 0.25, 0.0), parent=parent)
+    x, y, _ = p["camera_yfov"].world_centre()
+    _object(b, "camera_yfov", pg.quad(2.0, 2.0), glow["camera_yfov"],
+            translation=(2 * x, 2 * y, -2.0))
+    return _convention_scene(
+        "rosetta_geometry", b,
+        "Geometry conventions on emissive rectangles: a unit quad under TRS (rotation 90 deg "
+        "about +Z, scale (1, 0.5, 1): 0.5 wide and 1 tall), normalized unsigned byte positions "
+        "(KHR_mesh_quantization, c / 255), a POSITION accessor whose sparse substitution moves "
+        "two vertices, a column-major node matrix, a child translated under a rotated parent "
+        "(world = parent x child), and a 2 x 2 quad at z = -2 filling its cell exactly.")
+
+
 SCENES: list[Callable[[], SceneSpec]] = [
     furnace, cornell, env_glossy, env_rough, alpha, normal_map, emissive, emitter_sides,
     rosetta_env_onehot, rosetta_env_ramp, rosetta_card, default, texture_wrap, instances,
     vertex_color, texcoord_transform, gltf_encodings,
+    rosetta_texture_transform, rosetta_materials, rosetta_geometry,
 ]
+
+
+# -- what the pass loops over: light count and ray length (the coverage rows "directional lights
+# >= 2" and "scene extent > 10^3 units"). No other validate scene has two directional lights or
+# an occluder farther than a few units from what it shadows.
+
+
+def two_suns() -> SceneSpec:
+    w, h = 64, 64
+    b = GltfBuilder()
+    white = b.add_material(MaterialSpec("white", base_color=(0.8, 0.8, 0.8, 1.0), roughness=0.7))
+    glossy = b.add_material(MaterialSpec("glossy", base_color=(0.7, 0.7, 0.7, 1.0),
+                                         roughness=0.3))
+    _object(b, "floor", pg.plane(6.0, 6.0), white)
+    _sphere_at(b, "sphere", glossy, (-0.6, 0.6, 0.2), 0.6)
+    _object(b, "block", pg.box((0.6, 1.2, 0.6)), white, translation=(0.8, 0.6, -0.4))
+    # different directions and colours: each light's shadows and tint are its own
+    _sun(b, (0.6, -0.75, -0.3), (1.0, 0.7, 0.4), 3.0)
+    _sun(b, (-0.7, -0.5, 0.5), (0.3, 0.5, 1.0), 2.0)
+    _camera(b, w, h, (0.0, 3.0, 4.5), (0.0, 0.4, 0.0), 40.0)
+    return SceneSpec(
+        "two_suns", b, None, w, h, spp=64, max_bounces=2, directional_lights=True,
+        tests=["smoke", "directional", "validate"],
+        validate=_budget(32, 32, spp=32, replicates=16, reference_spp=64,
+                         reference_replicates=16),
+        description="Two directional lights of different directions and colours (warm from "
+                    "the right front, cool from the left back) over a floor, a glossy sphere "
+                    "and a block, no environment: each light's own shadows and tint are "
+                    "judged, so a light loop that reads one light's data for another fails.")
+
+
+def far_shadow() -> SceneSpec:
+    w, h = 96, 64
+    b = GltfBuilder()
+    ground = b.add_material(MaterialSpec("ground", base_color=(0.7, 0.7, 0.7, 1.0),
+                                         roughness=0.8))
+    wall = b.add_material(MaterialSpec("wall", base_color=(0.5, 0.4, 0.3, 1.0), roughness=0.8))
+    _object(b, "ground", pg.plane(3000.0, 3000.0), ground)
+    # A wall 400 units high, lit at a low angle from -X: its shadow reaches ~800 units across
+    # the ground, and shadow rays from there meet it after up to ~900 units.
+    _object(b, "wall", pg.box((20.0, 400.0, 1200.0)), wall, translation=(0.0, 200.0, 0.0))
+    _sun(b, (1.0, -0.5, 0.0), (1.0, 0.95, 0.9), 3.0)
+    _camera(b, w, h, (1400.0, 700.0, 0.0), (500.0, 0.0, 0.0), 50.0)
+    return SceneSpec(
+        "far_shadow", b, None, w, h, spp=64, max_bounces=2, directional_lights=True,
+        tests=["smoke", "directional", "validate"],
+        validate=_budget(32, 24, spp=32, replicates=16, reference_spp=64,
+                         reference_replicates=16),
+        description="A 3000-unit ground and a 400-unit wall under a low sun, no environment: "
+                    "the wall's shadow spans hundreds of units, so a shadow ray cut short "
+                    "(anywhere below ~900 units) lights ground that must be dark.")
+
+
+SCENES.extend([two_suns, far_shadow])

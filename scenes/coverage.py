@@ -6,7 +6,7 @@ compiles for it (computed by the caller: this package does not import the render
 geometric probe of what camera, bounce and shadow rays hit (scenes/probe.py, coarse by design).
 
 ``covers`` ties features to what the loader and the pass accept (texture slots, alpha modes,
-wrap modes, extensions, specialization constants): tests/test_coverage.py derives those lists
+wrap modes, extensions, specialization constants): tests/scenes/test_coverage.py derives those lists
 from the code and fails when one of them has no feature, so a new loader feature needs a
 feature here, and then a scene.
 """
@@ -26,8 +26,8 @@ from scenes import load_scene
 from scenes.manifest import Manifest
 from scenes.model import IDENTITY_UV, AlphaMode, Material, Scene, TextureRef
 from scenes.probe import Probe, probe
+from scenes.settings import DEFAULT_MAX_BOUNCES as DEFAULT_BOUNCES
 
-DEFAULT_BOUNCES = 8  # the manifest schema's default max_bounces
 REPEAT, CLAMP_TO_EDGE, MIRRORED_REPEAT = 10497, 33071, 33648
 
 
@@ -183,9 +183,10 @@ TEXTURE_SLOTS = ("base_color_texture", "metallic_roughness_texture", "normal_tex
                  "emissive_texture")
 SPEC_CONSTANTS = ("HAS_ENV", "ENV_NEE", "HAS_LIGHTS", "HAS_TEXTURES", "HAS_ALPHA", "USE_PCG",
                   "WRITE_AUX", "HAS_NORMAL_TEXTURES", "HAS_EMISSIVE_TEXTURES")
-_PCG_GAP = ("vpt validate renders with the Sobol sampler only: neither ValidateOptions nor the "
-            "manifest schema names a sampler (USE_PCG=1 is rendered by "
-            "tests/vulkan_pt/test_render_smoke.py, not compared with Mitsuba)")
+_PCG_GAP = ("a run option, not a scene's: the manifests name no sampler, so the corpus is "
+            "validated with Sobol; `vpt validate --sampler pcg` compiles USE_PCG=1 and "
+            "compares it with Mitsuba (the validate tests' test_pcg_sampler_agrees_with_mitsuba"
+            ", on cornell, with its firefly-clamp companion)")
 _AUX_GAP = ("vpt validate's replicates skip the aux albedo / normal images (OIDN's guides), "
             "which add nothing to the radiance; WRITE_AUX=1 is rendered by vpt render and "
             "tests/vulkan_pt/test_render_smoke.py, and tests/vulkan_pt/test_accumulation.py "
@@ -272,6 +273,131 @@ FEATURES: list[Feature] = [
 ]
 
 
+
+# -- the loader's conventions, reached by the closed-form (Rosetta) scenes -----------------------
+# Read from the glTF JSON: what matters is what the file leaves to the loader to decide. Each
+# row's check names the judge (oracle/verdicts/loader_checks.py, oracle/verdicts/rosetta.py).
+
+
+def _texture_infos(f: SceneFacts) -> list[dict[str, Any]]:
+    infos = []
+    for m in f.gltf.get("materials", []):
+        pbr = m.get("pbrMetallicRoughness", {})
+        for info in (pbr.get("baseColorTexture"), pbr.get("metallicRoughnessTexture"),
+                     m.get("normalTexture"), m.get("emissiveTexture")):
+            if isinstance(info, dict):
+                infos.append(info)
+    return infos
+
+
+def _transforms(f: SceneFacts) -> list[tuple[dict[str, Any], dict[str, Any]]]:
+    return [(i, i["extensions"]["KHR_texture_transform"]) for i in _texture_infos(f)
+            if "KHR_texture_transform" in i.get("extensions", {})]
+
+
+def _transform_kind(offset: bool, rotation: bool, scale: bool) -> Callable[[SceneFacts], bool]:
+    def detect(f: SceneFacts) -> bool:
+        for _, t in _transforms(f):
+            has = (any(v != 0 for v in t.get("offset", [0, 0])), t.get("rotation", 0) != 0,
+                   len(set(t.get("scale", [1, 1]))) > 1)  # anisotropic scale
+            if has == (offset, rotation, scale):
+                return True
+        return False
+    return detect
+
+
+def _texcoord_override(f: SceneFacts) -> bool:
+    return any("texCoord" in t and t["texCoord"] != info.get("texCoord", 0)
+               for info, t in _transforms(f))
+
+
+def _materials_where(test: Callable[[dict[str, Any]], bool]) -> Callable[[SceneFacts], bool]:
+    return lambda f: any(test(m) for m in f.gltf.get("materials", []))
+
+
+def _mask_at_default(f: SceneFacts) -> bool:
+    return any(m.get("alphaMode") == "MASK" and "alphaCutoff" not in m
+               and m.get("pbrMetallicRoughness", {}).get("baseColorFactor", [1] * 4)[3] == 0.5
+               for m in f.gltf.get("materials", []))
+
+
+def _single_sided_back(f: SceneFacts) -> bool:
+    ids = f.probe.back["camera"]
+    return any("doubleSided" not in f.gltf_material(f.material_of(i)) for i in ids)
+
+
+def _nodes(f: SceneFacts) -> list[dict[str, Any]]:
+    return f.gltf.get("nodes", [])
+
+
+def _rotated_nonuniform(f: SceneFacts) -> bool:
+    return any("mesh" in n and n.get("rotation", [0, 0, 0, 1])[:3] != [0, 0, 0]
+               and len(set(n.get("scale", [1, 1, 1]))) > 1 for n in _nodes(f))
+
+
+def _child_of_rotated(f: SceneFacts) -> bool:
+    nodes = _nodes(f)
+    return any(n.get("rotation", [0, 0, 0, 1])[:3] != [0, 0, 0]
+               and any("mesh" in nodes[c] for c in n.get("children", [])) for n in nodes)
+
+
+def _normalized(component: int) -> Callable[[SceneFacts], bool]:
+    return lambda f: any(a.get("normalized") and a.get("componentType") == component
+                         for a in f.gltf.get("accessors", []))
+
+
+def _wide_camera(f: SceneFacts) -> bool:
+    return f.scene.camera is not None and f.manifest.width != f.manifest.height
+
+
+CONVENTIONS: list[Feature] = [
+    Feature("transform offset alone", "KHR_texture_transform with only an offset",
+            _transform_kind(True, False, False), ("check:transform_matrices",)),
+    Feature("transform rotation alone", "KHR_texture_transform with only a rotation (its sign)",
+            _transform_kind(False, True, False), ("check:transform_matrices",)),
+    Feature("transform anisotropic scale alone", "KHR_texture_transform with only a scale "
+            "sx != sy", _transform_kind(False, False, True), ("check:transform_matrices",)),
+    Feature("transform all, anisotropic", "offset, rotation and anisotropic scale together "
+            "(T R S, not T S R)", _transform_kind(True, True, True),
+            ("check:transform_matrices",)),
+    Feature("transform texCoord override", "the extension's texCoord differs from the "
+            "textureInfo's", _texcoord_override, ("check:texcoord_override",)),
+    Feature("emissive strength", "KHR_materials_emissive_strength != 1",
+            _materials_where(lambda m: "KHR_materials_emissive_strength"
+                             in m.get("extensions", {})), ("check:emissive_strength",)),
+    Feature("emissive texture (sRGB)", "an emissiveTexture, decoded as sRGB",
+            _materials_where(lambda m: "emissiveTexture" in m), ("check:srgb_slots",)),
+    Feature("alphaCutoff default", "a MASK material without alphaCutoff",
+            _materials_where(lambda m: m.get("alphaMode") == "MASK" and "alphaCutoff" not in m),
+            ("check:material_defaults",)),
+    Feature("alpha at the cutoff", "a MASK material whose alpha equals the default cutoff 0.5",
+            _mask_at_default, ("check:material_defaults",)),
+    Feature("doubleSided default, back seen", "a material without doubleSided whose back face "
+            "the camera sees", _single_sided_back, ("check:material_defaults",)),
+    Feature("TRS, rotated non-uniform scale", "a mesh node with rotation and non-uniform scale",
+            _rotated_nonuniform, ("check:node_transforms",)),
+    Feature("node matrix", "a mesh node with a (column-major) matrix",
+            lambda f: any("mesh" in n and "matrix" in n for n in _nodes(f)),
+            ("check:node_transforms",)),
+    Feature("child of a rotated parent", "a mesh node under a rotated node (parent x child)",
+            _child_of_rotated, ("check:node_transforms",)),
+    Feature("normalized u8", "a normalized unsigned byte accessor", _normalized(5121),
+            ("check:normalized_ints",)),
+    Feature("sparse substitution", "an accessor with sparse substitutions",
+            lambda f: any("sparse" in a for a in f.gltf.get("accessors", [])),
+            ("check:sparse_substitution",)),
+    Feature("camera yfov, aspect != 1", "a perspective camera over a non-square image (yfov "
+            "vertical, radians)", _wide_camera, ("check:camera_yfov",)),
+]
+
+
+def closed_form_manifests(folder: Path) -> list[Path]:
+    """The manifests in ``folder`` whose ``tests`` name ``closed_form`` (the Rosetta
+    convention scenes, judged against closed forms rather than against Mitsuba)."""
+    return [p for p in sorted(Path(folder).glob("*.json"))
+            if "closed_form" in json.loads(p.read_text(encoding="utf-8")).get("tests", [])]
+
+
 # -- the table ------------------------------------------------------------------------------------
 
 
@@ -287,13 +413,26 @@ def uncovered(rows: dict[str, list[str]], features: Sequence[Feature] = FEATURES
     return [ft.name for ft in features if not rows[ft.name] and not ft.gap]
 
 
+_INTRO = ("# Coverage of the validate corpus", "Generated by `vpt coverage --markdown "
+          "docs/coverage.md` from the scene manifests whose `tests` include `validate`; do not "
+          "edit. Detectors: `scenes/coverage.py`; ray reachability from the coarse geometric "
+          "probe of `scenes/probe.py`.")
+CONVENTIONS_INTRO = ("## The loader's conventions in the closed-form scenes", "The scenes "
+                     "whose `tests` include `closed_form` (the Rosetta convention scenes, "
+                     "judged against closed forms, not Mitsuba: oracle/verdicts/rosetta.py); "
+                     "each row's check in oracle/verdicts/loader_checks.py.")
+
+
+def _judged_by(ft: Feature) -> str:
+    checks = [c.removeprefix("check:") for c in ft.covers if c.startswith("check:")]
+    return f" (judged by `{'`, `'.join(checks)}` and the scene's Rosetta render)" if checks else ""
+
+
 def markdown(rows: dict[str, list[str]], scenes: Sequence[str],
-             features: Sequence[Feature] = FEATURES) -> str:
+             features: Sequence[Feature] = FEATURES,
+             intro: tuple[str, str] = _INTRO) -> str:
     short = {s: f"s{k}" for k, s in enumerate(scenes)}
-    lines = ["# Coverage of the validate corpus", "",
-             "Generated by `vpt coverage --markdown docs/coverage.md` from the scene manifests "
-             "whose `tests` include `validate`; do not edit. Detectors: `scenes/coverage.py`; "
-             "ray reachability from the coarse geometric probe of `scenes/probe.py`.", "",
+    lines = [intro[0], "", intro[1], "",
              "Scenes: " + ", ".join(f"{short[s]} = `{s}`" for s in scenes), "",
              "| feature | " + " | ".join(short[s] for s in scenes) + " | scenes |",
              "|---|" + "---|" * len(scenes) + "---|"]
@@ -307,5 +446,19 @@ def markdown(rows: dict[str, list[str]], scenes: Sequence[str],
         lines += ["", "Known gaps (no validate scene can reach them):", ""]
         lines += [f"- {ft.name}: {ft.gap}" for ft in gaps]
     lines += ["", "Features:", ""]
-    lines += [f"- **{ft.name}**: {ft.description}" for ft in features]
+    lines += [f"- **{ft.name}**: {ft.description}" + _judged_by(ft) for ft in features]
     return "\n".join(lines) + "\n"
+
+
+def report(facts: Sequence[SceneFacts], closed: Sequence[SceneFacts],
+           features: Sequence[Feature] = FEATURES) -> tuple[str, dict[str, list[str]],
+                                                            dict[str, list[str]], list[str]]:
+    """The whole `vpt coverage` page: the validate corpus's ``features`` (the caller may add
+    rows this package cannot detect), then the loader's conventions in the closed-form scenes;
+    with both tables and every uncovered row."""
+    rows, convention_rows = table(facts, features), table(closed, CONVENTIONS)
+    text = (markdown(rows, [f.name for f in facts], features) + "\n"
+            + markdown(convention_rows, [f.name for f in closed], CONVENTIONS,
+                       CONVENTIONS_INTRO))
+    return text, rows, convention_rows, (uncovered(rows, features)
+                                         + uncovered(convention_rows, CONVENTIONS))

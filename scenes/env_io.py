@@ -14,6 +14,7 @@ import numpy as np
 
 from scenes.errors import InputError
 from scenes.model import EnvMap
+from vpt_common.exr import exr_size, read_channels
 
 MAX_WIDTH = 16384
 MAX_HEIGHT = 8192
@@ -78,19 +79,8 @@ def _validate(path: Path, pixels: np.ndarray) -> None:
 
 
 def _read_exr(path: Path) -> np.ndarray:
-    import OpenEXR
-
-    try:
-        with OpenEXR.File(str(path), header_only=True) as f:
-            (x0, y0), (x1, y1) = (np.array(v) for v in f.header()["dataWindow"])
-        _check_size(path, int(x1 - x0 + 1), int(y1 - y0 + 1))
-        # Copy inside the block: the binding may release its buffers when the file closes.
-        with OpenEXR.File(str(path), separate_channels=True) as f:
-            channels = {name: np.array(ch.pixels) for name, ch in f.channels().items()}
-    except InputError:
-        raise
-    except Exception as exc:  # the binding raises bare RuntimeError/ValueError/OSError
-        raise InputError(path, f"cannot read OpenEXR file ({exc})") from exc
+    _check_size(path, *exr_size(path))  # from the header, before the pixels are allocated
+    channels, _ = read_channels(path)
     if all(c in channels for c in "RGB"):
         rgb = np.stack([channels["R"], channels["G"], channels["B"]], axis=-1)
     elif "Y" in channels:  # luminance-only map

@@ -1,17 +1,13 @@
-"""Bad input: a message that names the file and the problem (the CLI exits with code 2)."""
+"""Bad input: a message that names the file and the problem (the CLI exits with code 2).
+
+InputError lives in the leaf package ``vpt_common`` (its output writers raise it too); it is
+re-exported here because every scene-input module raises it."""
 
 from __future__ import annotations
 
-from pathlib import Path
+from vpt_common.errors import InputError
 
-
-class InputError(Exception):
-    """Bad input (scene, texture, env map, option). The CLI prints it and exits with code 2."""
-
-    def __init__(self, path: Path | str | None, problem: str) -> None:
-        self.path = Path(path) if path is not None else None
-        self.problem = problem
-        super().__init__(f"{self.path}: {problem}" if self.path is not None else problem)
+__all__ = ["InputError", "SceneNotice"]
 
 
 class SceneNotice(UserWarning):

@@ -2,7 +2,7 @@
 
 Each scene becomes ``NAME.gltf`` + ``NAME.bin`` (+ ``NAME_*.png``), ``NAME_env.exr`` when it has
 an environment, and the manifest ``NAME.json`` (schema in scenes/README.md). Output is
-byte-reproducible; tests/test_scene_corpus.py regenerates and compares.
+byte-reproducible; tests/scenes/test_corpus.py regenerates and compares.
 """
 
 from __future__ import annotations

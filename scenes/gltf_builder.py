@@ -55,7 +55,8 @@ class MaterialSpec:
     emissive_strength: float = 1.0  # KHR_materials_emissive_strength, written only if != 1
     emissive_texture: int | None = None
     alpha_mode: str = "OPAQUE"  # OPAQUE | MASK | BLEND
-    alpha_cutoff: float = 0.5  # written only for MASK (the spec ignores it otherwise)
+    # written only for MASK (the spec ignores it otherwise); None leaves it to the default 0.5
+    alpha_cutoff: float | None = 0.5
     double_sided: bool = False
     # extra textureInfo members by glTF key ("baseColorTexture", ...): texCoord, extensions
     texture_info: dict[str, dict[str, Any]] = field(default_factory=dict)
@@ -247,7 +248,7 @@ class GltfBuilder:
             raise ValueError(f"{m.name}: bad alpha mode {m.alpha_mode}")
         if m.alpha_mode != "OPAQUE":
             mat["alphaMode"] = m.alpha_mode
-        if m.alpha_mode == "MASK":
+        if m.alpha_mode == "MASK" and m.alpha_cutoff is not None:
             mat["alphaCutoff"] = _num(m.alpha_cutoff)
         if m.double_sided:
             mat["doubleSided"] = True

@@ -9,8 +9,13 @@ from pathlib import Path
 from typing import Any
 
 from scenes.errors import InputError
-
-MAX_IMAGE_SIDE = 16384
+from scenes.settings import (
+    DEFAULT_HEIGHT,
+    DEFAULT_MAX_BOUNCES,
+    DEFAULT_SPP,
+    DEFAULT_WIDTH,
+    MAX_SIDE,
+)
 
 # key -> (accepted JSON types, default); "name" and "gltf" have no default: they are required.
 _SCHEMA: dict[str, tuple[tuple[type, ...], Any]] = {
@@ -19,10 +24,10 @@ _SCHEMA: dict[str, tuple[tuple[type, ...], Any]] = {
     "env": ((str, type(None)), None),
     "env_scale": ((int, float), 1.0),
     "env_rotation_deg": ((int, float), 0.0),
-    "width": ((int,), 64),
-    "height": ((int,), 64),
-    "spp": ((int,), 256),
-    "max_bounces": ((int,), 8),
+    "width": ((int,), DEFAULT_WIDTH),
+    "height": ((int,), DEFAULT_HEIGHT),
+    "spp": ((int,), DEFAULT_SPP),
+    "max_bounces": ((int,), DEFAULT_MAX_BOUNCES),
     "directional_lights": ((bool, type(None)), None),
     "tests": ((list,), []),
     "description": ((str,), ""),
@@ -45,10 +50,10 @@ class Manifest:
     env: Path | None = None
     env_scale: float = 1.0
     env_rotation_deg: float = 0.0
-    width: int = 64
-    height: int = 64
-    spp: int = 256
-    max_bounces: int = 8
+    width: int = DEFAULT_WIDTH
+    height: int = DEFAULT_HEIGHT
+    spp: int = DEFAULT_SPP
+    max_bounces: int = DEFAULT_MAX_BOUNCES
     directional_lights: bool | None = None  # None: the default rule (on only without env NEE)
     tests: list[str] = field(default_factory=list)
     description: str = ""
@@ -115,8 +120,8 @@ def load_manifest(path: Path) -> Manifest:
         values[key] = value
 
     for key in ("width", "height"):
-        if not 1 <= values[key] <= MAX_IMAGE_SIDE:
-            raise InputError(path, f"{key!r} {values[key]} must be in [1, {MAX_IMAGE_SIDE}]")
+        if not 1 <= values[key] <= MAX_SIDE:
+            raise InputError(path, f"{key!r} {values[key]} must be in [1, {MAX_SIDE}]")
     if values["spp"] < 1:
         raise InputError(path, f"'spp' {values['spp']} must be >= 1")
     if values["max_bounces"] < 0:
@@ -193,7 +198,7 @@ def _budget(path: Path, raw: dict[str, Any]) -> ValidateBudget:
     for key in _BUDGET_KEYS:
         value = raw[key]
         low = 2 if key.endswith("replicates") else 1
-        high = MAX_IMAGE_SIDE if key in ("width", "height") else 1 << 20
+        high = MAX_SIDE if key in ("width", "height") else 1 << 20
         if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
             raise InputError(path, f"'validate.{key}' {value!r} must be an int in [{low}, {high}]")
     return ValidateBudget(**{k: raw[k] for k in _BUDGET_KEYS})

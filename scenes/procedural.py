@@ -23,6 +23,9 @@ from pathlib import Path
 import numpy as np
 import OpenEXR
 
+from vpt_common.latlong import direction_from_angles
+from vpt_common.latlong import direction_to_uv as direction_to_uv  # the one inverse mapping
+
 # -- meshes ---------------------------------------------------------------------------------------
 
 
@@ -155,14 +158,10 @@ def box(size: Sequence[float] = (1.0, 1.0, 1.0), inward: bool = False) -> MeshDa
 # -- environment maps -----------------------------------------------------------------------------
 
 
-def uv_to_direction(u: float, v: float) -> tuple[float, float, float]:
+def uv_to_direction(u: float, v: float) -> np.ndarray:
+    """The mapping of ``vpt_common.latlong`` at one point, its trigonometry with ``math``."""
     phi, theta = 2.0 * math.pi * u, math.pi * v
-    return (math.sin(phi) * math.sin(theta), math.cos(theta), -math.cos(phi) * math.sin(theta))
-
-
-def direction_to_uv(d: Sequence[float]) -> tuple[float, float]:
-    u = math.atan2(d[0], -d[2]) / (2.0 * math.pi)
-    return u % 1.0, math.acos(max(-1.0, min(1.0, d[1]))) / math.pi
+    return direction_from_angles(math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta))
 
 
 def env_texel_uv(width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
@@ -177,8 +176,7 @@ def env_directions(width: int, height: int) -> np.ndarray:
     cp = np.array([math.cos(2 * math.pi * u) for u in us])
     st = np.array([math.sin(math.pi * v) for v in vs])
     ct = np.array([math.cos(math.pi * v) for v in vs])
-    return np.stack([st[:, None] * sp[None, :], np.broadcast_to(ct[:, None], (height, width)),
-                     -st[:, None] * cp[None, :]], axis=-1)
+    return direction_from_angles(sp[None, :], cp[None, :], st[:, None], ct[:, None])
 
 
 def env_uniform(width: int, height: int, rgb: Sequence[float] = (1.0, 1.0, 1.0)) -> np.ndarray:
@@ -239,9 +237,3 @@ def write_exr(path: Path, rgb: np.ndarray) -> None:
     arr = np.ascontiguousarray(rgb, dtype=np.float32)
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
     OpenEXR.File(header, {"RGB": arr}).write(str(path))
-
-
-def read_exr(path: Path) -> np.ndarray:
-    """(H, W, 3) float32 from an RGB EXR written by ``write_exr``."""
-    with OpenEXR.File(str(path)) as f:
-        return np.asarray(f.channels()["RGB"].pixels, dtype=np.float32)

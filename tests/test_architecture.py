@@ -1,17 +1,22 @@
 """The house's rules, read off the import graph of the source (every import, including those
 inside functions): data flows one way — scene input → the two renderers → the statistics core →
-verdicts and the CLI — and each concept is defined once."""
+verdicts and the CLI — and each concept is defined once. Below all of them sits the leaf utility
+package ``vpt_common``, which every layer may import and which imports no other package."""
 
 from __future__ import annotations
 
 import ast
+import sys
 from collections import defaultdict
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("scenes", "vulkan_pt", "reference", "oracle")
+from tests.helpers.paths import REPO
+
+ROOT = REPO
+PACKAGES = ("vpt_common", "scenes", "vulkan_pt", "reference", "oracle")
+LEAF = "vpt_common"
 
 
 def _module_name(path: Path) -> str:
@@ -125,8 +130,26 @@ def test_cycle_detection_can_fail(monkeypatch):
     assert any("scenes.model" in c for c in _cycles())
 
 
+def _outside(target: str, *allowed: str) -> bool:
+    return not any(target == a or target.startswith(a + ".") for a in (*allowed, LEAF))
+
+
+def test_the_utility_package_is_a_leaf():
+    """vpt_common imports no other project package, so every layer may import it."""
+    bad = [(m, t) for m, t in _edges_from(LEAF) if _outside(t)]
+    assert bad == []
+
+
+def test_the_leaf_rule_can_fail(monkeypatch):
+    """The companion: a planted edge from vpt_common into the scene package is reported."""
+    monkeypatch.setitem(GRAPH, "vpt_common.errors",
+                        GRAPH["vpt_common.errors"] | {"scenes.settings"})
+    assert [(m, t) for m, t in _edges_from(LEAF) if _outside(t)] == [
+        ("vpt_common.errors", "scenes.settings")]
+
+
 def test_scene_input_imports_neither_renderer_nor_the_oracle():
-    bad = [(m, t) for m, t in _edges_from("scenes") if not t.startswith("scenes")]
+    bad = [(m, t) for m, t in _edges_from("scenes") if _outside(t, "scenes")]
     assert bad == []
 
 
@@ -139,13 +162,13 @@ def test_renderers_use_only_the_statistics_core_of_the_oracle(renderer):
     bad = [
         (m, t)
         for m, t in _edges_from(renderer)
-        if t.startswith("oracle") and not t.startswith("oracle.stats")
+        if t.startswith("oracle") and _outside(t, "oracle.stats")
     ]
     assert bad == []
 
 
 def test_the_statistics_core_is_a_leaf():
-    bad = [(m, t) for m, t in _edges_from("oracle.stats") if not t.startswith("oracle.stats")]
+    bad = [(m, t) for m, t in _edges_from("oracle.stats") if _outside(t, "oracle.stats")]
     assert bad == []
 
 
@@ -172,7 +195,62 @@ def _definitions() -> dict[str, list[str]]:
 @pytest.mark.parametrize(
     "name",
     ["sidak", "sidak_z", "holm", "replicate_seed", "replicate_moments", "ReplicateResult",
-     "InputError", "RenderSettings"],
+     "InputError", "RenderSettings", "atomic_file", "atomic_output", "temporary_name",
+     "read_channels", "direction_to_uv", "direction_from_angles", "CheckResult", "InvalidSamples",
+     "resolve_settings", "StressCheck", "export_dict", "export_xml"],
 )
 def test_each_concept_is_defined_once(name):
     assert len(_definitions()[name]) == 1, _definitions()[name]
+
+
+# -- the test tree mirrors the package tree ---------------------------------------------------
+TESTS = REPO / "tests"
+# Folders of tests/ that are not a package's mirror: shared helpers, and the set-up scripts.
+NOT_MIRRORS = {"helpers", "scripts"}
+
+
+def _test_folders() -> list[Path]:
+    return sorted(p for p in TESTS.rglob("*") if p.is_dir() and "__pycache__" not in p.parts)
+
+
+def test_every_test_folder_mirrors_a_package_folder():
+    stray = [
+        str(d.relative_to(TESTS)) for d in _test_folders()
+        if d.relative_to(TESTS).parts[0] not in NOT_MIRRORS
+        and not (REPO / d.relative_to(TESTS)).is_dir()
+    ]
+    assert stray == []
+
+
+def test_the_top_of_tests_holds_only_repository_wide_checks():
+    top = {p.name for p in TESTS.glob("*.py")}
+    assert top == {"__init__.py", "conftest.py", "test_architecture.py"}
+
+
+def _test_imports(path: Path) -> set[str]:
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            found.add(node.module)
+    return {n for n in found if n == "tests" or n.startswith("tests.")}
+
+
+def test_tests_share_code_only_through_the_helpers_package():
+    bad = [
+        (str(p.relative_to(REPO)), name)
+        for p in sorted(TESTS.rglob("*.py"))
+        for name in _test_imports(p)
+        if not name.startswith("tests.helpers")
+    ]
+    assert bad == []
+
+
+def test_the_mirror_check_can_fail(tmp_path, monkeypatch):
+    """The companion: a test folder with no package folder behind it is reported."""
+    fake = tmp_path / "tests" / "no_such_package"
+    fake.mkdir(parents=True)
+    monkeypatch.setattr(sys.modules[__name__], "TESTS", tmp_path / "tests")
+    with pytest.raises(AssertionError):
+        test_every_test_folder_mirrors_a_package_folder()

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from oracle.stats.replicates import InvalidSamples
 from scenes.model import Camera, Scene
 from scenes.settings import RenderSettings
 from vulkan_pt import gpu_scene
@@ -65,6 +66,10 @@ class RenderStats:
         for k in ("frames", "rays", "paths", "nan_samples", "inf_samples", "negative_samples"):
             setattr(self, k, getattr(self, k) + int(d[k]))
         self.seconds += float(d["seconds"])
+
+    @property
+    def invalid_samples(self) -> InvalidSamples:
+        return InvalidSamples(self.nan_samples, self.inf_samples, self.negative_samples)
 
     @property
     def ms_per_frame(self) -> float:
@@ -250,6 +255,24 @@ class Renderer:
     @property
     def sample_count(self) -> int:
         return self._pass.sample_count
+
+    @property
+    def frame_seed(self) -> int:
+        """The uint32 the next frame's samples are seeded from; it advances by one per frame
+        (wrapping at 2^32) and reset() leaves it alone. Setting it places a run anywhere on that
+        sequence, e.g. across the wrap."""
+        return int(self._pass.frame_seed)
+
+    @frame_seed.setter
+    def frame_seed(self, value: int) -> None:
+        if not 0 <= value < 1 << 32:
+            raise ValueError(f"frame_seed {value} is not a uint32")
+        self._pass.frame_seed = int(value)
+
+    @property
+    def pipeline_seconds(self) -> float:
+        """Ray-tracing pipeline creation, summed over the specialisation variants built so far."""
+        return float(self._pass.pipeline_seconds)
 
     @property
     def raw(self):

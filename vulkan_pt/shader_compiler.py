@@ -18,6 +18,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from scenes.errors import InputError
+from vpt_common.atomic_write import atomic_file
 
 DEFAULT_SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 TARGET_FLAGS = ("--target-env", "vulkan1.3")
@@ -82,17 +83,14 @@ def compile_glsl(stage_file: Path, defines: dict[str, str] | None = None) -> byt
     out = cache_dir() / f"{stage_file.name}.{key[:32]}.spv"
     if out.exists():
         return out.read_bytes()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(f".{os.getpid()}.tmp")
-    cmd = ["glslangValidator", *TARGET_FLAGS, "-o", str(tmp)]
-    cmd += [f"-D{k}={v}" for k, v in sorted(defines.items())]
-    cmd.append(str(stage_file))
-    res = subprocess.run(cmd, capture_output=True, text=True, check=False)
-    if res.returncode != 0:
-        tmp.unlink(missing_ok=True)
-        log = "\n".join(line for line in (res.stdout + res.stderr).splitlines() if line.strip())
-        raise InputError(stage_file, f"shader compilation failed:\n{log}")
-    tmp.replace(out)
+    with atomic_file(out) as tmp:
+        cmd = ["glslangValidator", *TARGET_FLAGS, "-o", str(tmp)]
+        cmd += [f"-D{k}={v}" for k, v in sorted(defines.items())]
+        cmd.append(str(stage_file))
+        res = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if res.returncode != 0:
+            log = "\n".join(line for line in (res.stdout + res.stderr).splitlines() if line.strip())
+            raise InputError(stage_file, f"shader compilation failed:\n{log}")
     return out.read_bytes()
 
 
@@ -106,14 +104,18 @@ class ShaderSet:
     directory: Path
 
 
+def check_shader_dir(path: Path, name: str = "shader_dir") -> None:
+    """The one rule for a shader directory, what the pass and the kernels compile against: a
+    folder holding ``include/`` (the concept includes the kernels link) and the five stages.
+    ``name`` is what the caller's user calls it (``--shader-dir`` on the command line)."""
+    path = Path(path)
+    if not ((path / "include").is_dir() and all((path / f).is_file() for f in STAGES.values())):
+        raise InputError(path, f"{name} is not a folder with include/ and "
+                               f"{', '.join(STAGES.values())}: not a shader directory")
+
+
 def compile_shader_set(shader_dir: Path | None = None) -> ShaderSet:
     directory = Path(shader_dir) if shader_dir is not None else DEFAULT_SHADER_DIR
-    if not directory.is_dir():
-        raise InputError(directory, "shader directory does not exist")
-    blobs = {}
-    for stage, name in STAGES.items():
-        f = directory / name
-        if not f.exists():
-            raise InputError(f, f"missing {stage} shader in the shader directory")
-        blobs[stage] = compile_glsl(f)
+    check_shader_dir(directory)
+    blobs = {stage: compile_glsl(directory / name) for stage, name in STAGES.items()}
     return ShaderSet(directory=directory.resolve(), **blobs)

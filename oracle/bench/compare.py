@@ -26,9 +26,10 @@ from oracle.bench.equal_error import equal_error
 from oracle.bench.traversal import stage_bare_shaders
 from oracle.bench.worker import WorkerSpec, scene_settings
 from oracle.stats.replicates import replicate_seeds
+from scenes import CORPUS_DIR
 
 DEFAULT_SCENES = ("default", "cornell", "furnace", "alpha")
-SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
+SCENES_DIR = CORPUS_DIR
 MASTER_SEED = 1 << 22  # disjoint from validate (1) and converge (2^20, 2^21)
 REFERENCE_SEED = (1 << 22) + 4096
 

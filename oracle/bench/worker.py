@@ -25,15 +25,15 @@ import numpy as np
 
 from scenes import load_scene
 from scenes.model import Scene
-from scenes.settings import RenderSettings
+from scenes.settings import RenderSettings, resolve_settings
 
 SIDES = ("vulkan", "baseline", "bare", "mitsuba")
 
 
 @dataclass(frozen=True)
 class WorkerSpec:
-    side: str  # "vulkan" (the path tracer), "baseline" (its configuration before issue 11's
-    # speed work: Morton order, aux writes), "bare" (bare traversal), "mitsuba"
+    side: str  # "vulkan" (the path tracer), "baseline" (its configuration before the speed
+    # work: Morton order, aux writes), "bare" (bare traversal), "mitsuba"
     scene: str
     size: int
     spp: int
@@ -64,10 +64,8 @@ def peak_rss_bytes() -> int:
 
 def scene_settings(spec: WorkerSpec) -> tuple[Scene, RenderSettings]:
     scene, manifest = load_scene(Path(spec.scene))
-    return scene, RenderSettings(
-        width=spec.size, height=spec.size, spp=spec.spp,
-        max_bounces=manifest.max_bounces if manifest else 8,
-        directional_lights=manifest.directional_lights if manifest else None)
+    return scene, resolve_settings(manifest, width=spec.size, height=spec.size, spp=spec.spp,
+                                   subject=spec.scene)
 
 
 class VulkanSide:
@@ -89,7 +87,7 @@ class VulkanSide:
         self.r.render(1)  # creates the pipeline (lavapipe compiles the stages here)
         first = time.perf_counter() - t0
         steady = self.r.render(1).seconds
-        pipeline = float(self.r.raw.pipeline_seconds)
+        pipeline = self.r.pipeline_seconds
         self.one_time = {
             "shader_compile_s": self.r.shader_seconds,
             "scene_upload_s": self.r.upload_seconds,

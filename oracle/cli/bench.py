@@ -29,19 +29,18 @@ from oracle.cli.common import (
     require,
     write_json,
 )
-from oracle.cli.limits import (
-    MAX_BENCH_TRIANGLES,
-    MAX_REPLICATES,
-    MAX_SPP,
-    check_finite,
-    check_image_size,
-    check_int,
-)
+from oracle.cli.limits import MAX_BENCH_TRIANGLES, MAX_REPLICATES, check_finite
 from oracle.cli.output_paths import check_output_file
 from scenes import load_scene
 from scenes.errors import InputError
 from scenes.model import Camera, Instance, Material, Scene
-from scenes.settings import RenderSettings
+from scenes.settings import (
+    MAX_SPP,
+    RenderSettings,
+    check_image_size,
+    check_int,
+    resolve_settings,
+)
 from vulkan_pt.errors import DeviceError
 from vulkan_pt.renderer import PassOptions, Renderer
 
@@ -90,8 +89,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="per reference replicate (4 replicates, cached; default 256)")
     c.add_argument("--no-bare", action="store_true", help="skip the bare-traversal baseline")
     c.add_argument("--before", action="store_true",
-                   help="also measure the pass configured as before issue 11 (Morton-ordered "
-                   "BLAS, aux writes on), in the same rounds")
+                   help="also measure the pass configured as before the speed work (Morton-"
+                   "ordered BLAS, aux writes on), in the same rounds")
     c.add_argument("--blas-counts", type=int, nargs="*", default=list(BLAS_TRIANGLES),
                    help="BLAS scaling triangle counts (none: skip)")
     c.add_argument("--alias-sizes", type=_alias_size, nargs="*", default=list(ALIAS_SIZES),
@@ -129,13 +128,8 @@ def run(args: argparse.Namespace) -> int:
     if args.compare:
         return run_compare(args)
     scene, manifest = load_scene(args.scene, camera=args.camera)
-    settings = RenderSettings(
-        width=args.size,
-        height=args.size,
-        spp=args.frames,
-        max_bounces=manifest.max_bounces if manifest else 8,
-        directional_lights=manifest.directional_lights if manifest else None,
-    )
+    settings = resolve_settings(manifest, width=args.size, height=args.size, spp=args.frames,
+                                subject=args.scene)
     options = PassOptions(max_clamp=0.0, device=args.device)
     r = Renderer(scene, settings, options)
     r.render(1)  # warm-up: pipeline compilation happens at the first trace on lavapipe

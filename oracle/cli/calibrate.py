@@ -15,14 +15,20 @@ import sys
 import time
 from pathlib import Path
 
-from oracle.cli.common import require, write_json
+from oracle.cli.common import add_executor_options, open_executor, require, write_json
 from oracle.cli.output_paths import check_output_file
-from oracle.verdicts.calibrate import Calibration, calibrate_scene, clopper_pearson
+from oracle.verdicts.calibrate import (
+    Calibration,
+    calibrate_scene,
+    clopper_pearson,
+    pairs_to_show,
+)
 from oracle.verdicts.validate import SUITE_ALPHA, ValidateOptions, corpus
 from scenes import load_scene
 from scenes.errors import InputError
 
 KS_LEVEL = 1e-3
+SUITE_TARGET = 1 / 200  # the suite false-alarm rate the calibration must be able to show
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,10 +37,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="A/A runs of the image verdict: measured false-alarm rate and p-value uniformity",
         description=(
             "Run the image verdict of `vpt validate` A/A on each scene: the renderer against "
-            "itself with disjoint master seeds, PAIRS times. Reports each scene's false-alarm "
-            "rate at its level with a 95 % Clopper-Pearson interval, the p-value histograms "
-            "and KS tests of the scene, tile and pixel p-values, and the battery's rate (a "
-            "battery run fails when any scene does)."
+            "itself with disjoint master seeds, PAIRS times, each judged by validate's "
+            "sequential test. Reports each scene's false-alarm rate at its level with a 95 % "
+            "Clopper-Pearson interval, the p-value histograms and KS tests of the scene, tile "
+            "and pixel p-values, and the battery's rate (a battery run fails when any scene "
+            "does), per renderer and pooled, with the runs an interval at or below 1/200 needs."
         ),
     )
     p.add_argument("scenes", nargs="*", type=Path, help="manifests (default: the CI corpus)")
@@ -47,7 +54,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="calibration master seed offset")
     p.add_argument("--ks-level", type=float, default=KS_LEVEL,
                    help=f"uniformity is rejected below this KS p-value (default {KS_LEVEL})")
+    p.add_argument("--device", choices=("lavapipe", "gpu"), default="lavapipe",
+                   help="the pass's device (gpu: the reference on Mitsuba's CUDA variant unless "
+                        "$VPT_MITSUBA_VARIANT names another)")
     p.add_argument("--json", type=Path, help="write all p-values and figures")
+    add_executor_options(p)
     p.set_defaults(handler=run)
 
 
@@ -82,8 +93,9 @@ def run(args: argparse.Namespace) -> int:
     paths = list(args.scenes) or corpus()
     renderers = ("vulkan", "mitsuba") if args.renderer == "both" else (args.renderer,)
     opts = ValidateOptions(alpha=args.alpha, master_seed=args.seed, scale=args.scale,
-                           use_cache=False)
-    context = open_context("lavapipe")
+                           use_cache=False, device=args.device)
+    context = open_context(args.device)
+    opts.executor = open_executor(args, context, args.device)
     start = time.perf_counter()
     results: list[Calibration] = []
     for path in paths:
@@ -95,12 +107,23 @@ def run(args: argparse.Namespace) -> int:
     battery = {}
     for renderer in renderers:
         runs = [c for c in results if c.renderer == renderer]
-        fails = sum(any(c.scene_p[i] <= c.alpha for c in runs) for i in range(args.pairs))
+        fails = sum(any(c.rejected[i] for c in runs) for i in range(args.pairs))
         battery[renderer] = {"runs": args.pairs, "false_alarms": fails,
                              "ci95": clopper_pearson(fails, args.pairs)}
         lo, hi = battery[renderer]["ci95"]
         print(f"battery ({renderer}, {len(runs)} scenes at suite level {args.alpha:g}): "
               f"{fails}/{args.pairs} runs with a false alarm [{lo:.3f}, {hi:.3f}]")
+    # Each renderer's A/A battery run is one draw of the suite's false-alarm event: pooled,
+    # they bound the suite's rate; the interval shows <= 1/200 only with enough runs.
+    runs = sum(b["runs"] for b in battery.values())
+    fails = sum(b["false_alarms"] for b in battery.values())
+    needed = pairs_to_show(SUITE_TARGET, fails)
+    battery["pooled"] = {"runs": runs, "false_alarms": fails, "ci95": clopper_pearson(fails, runs),
+                         "target": SUITE_TARGET, "runs_needed_for_target": needed}
+    lo, hi = battery["pooled"]["ci95"]
+    print(f"battery (pooled): {fails}/{runs} runs with a false alarm [{lo:.4f}, {hi:.4f}]; "
+          f"{'shows' if hi <= SUITE_TARGET else 'cannot yet show'} <= 1/200 "
+          f"({needed} runs would, at {fails} false alarm(s))")
     non_uniform = [c for c in results if min(c.to_json()[f"{k}_uniformity"]["ks_p"]
                                               for k in ("image", "tile", "scene")) < args.ks_level]
     seconds = time.perf_counter() - start

@@ -1,5 +1,6 @@
 """`vpt checks`: the MIS and environment-sampling checks of the GLSL (the same functions, maps
-and levels as the CI tests in tests/vulkan_pt/shader_stats), as one JSON file for the report.
+and levels as the shader battery, oracle/shader_checks/registry.py), as one JSON file for the
+report.
 
 Exit status 1 if any check fails.
 """

@@ -1,5 +1,5 @@
 """`vpt chi2`: the BRDF sampling chi-square grid on the GLSL itself (lavapipe compute kernels),
-the same code as tests/vulkan_pt/shader_stats (oracle/shader_checks/chi2_grid.py).
+the same code as the shader battery and its CI tests (oracle/shader_checks/chi2_grid.py).
 
 With no filter it runs the whole grid. The Šidák correction always spans the whole grid (185
 points at family level 0.01, unless --alpha), so a filtered run judges its points exactly as
@@ -14,12 +14,12 @@ import json
 import math
 from pathlib import Path
 
-from oracle.atomic_write import write_text_atomic
 from oracle.cli.common import check_shader_dir
 from oracle.cli.limits import MAX_CHI2_SAMPLES, MIN_CHI2_SAMPLES, check_int
 from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.shader_checks.chi2_grid import (
     ALPHA,
+    COLOURS,
     GridConfig,
     PointResult,
     full_grid,
@@ -27,6 +27,7 @@ from oracle.shader_checks.chi2_grid import (
     select,
 )
 from scenes.errors import InputError
+from vpt_common.atomic_write import write_text_atomic
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -41,6 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--roughness", type=float, help="only this grid roughness")
     p.add_argument("--theta", type=float, help="only this incidence angle (degrees)")
     p.add_argument("--metallic", type=float, help="only this metallic (combined lobe)")
+    p.add_argument("--colour", choices=tuple(COLOURS),
+                   help="only this base colour (combined lobe)")
     p.add_argument("--samples", type=int, default=GridConfig.samples,
                    help=f"samples per point (default {GridConfig.samples})")
     p.add_argument("--alpha", type=float, default=ALPHA,
@@ -84,9 +87,10 @@ def run(args: argparse.Namespace) -> int:
 
     check_options(args)
     grid = full_grid()
-    points = select(grid, args.lobe, args.roughness, args.theta, args.metallic)
+    points = select(grid, args.lobe, args.roughness, args.theta, args.metallic, args.colour)
     if not points:
-        filters = {k: getattr(args, k) for k in ("lobe", "roughness", "theta", "metallic")}
+        filters = {k: getattr(args, k) for k in ("lobe", "roughness", "theta", "metallic",
+                                                 "colour")}
         chosen = ", ".join(f"--{k} {v}" for k, v in filters.items() if v is not None)
         raise InputError(None, f"no grid point matches {chosen}")
     unknown = set(args.keep_tables) - {p.key for p in grid}

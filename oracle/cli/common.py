@@ -1,25 +1,34 @@
 """Pieces the commands share: exit codes, scene options, scene + settings resolution from a
-manifest and flags, JSON output, optional dependencies."""
+manifest and flags, JSON output, optional dependencies, the replicate engine's options."""
 
 from __future__ import annotations
 
 import argparse
 import importlib
 import json
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
-from oracle.atomic_write import write_text_atomic
-from oracle.cli.limits import MAX_BOUNCES, MAX_SEED, MAX_SPP, check_image_size, check_int
-from scenes import Manifest, Scene, load_scene
+from scenes import CORPUS_DIR, Manifest, Scene, load_scene
 from scenes.errors import InputError
-from scenes.settings import RenderSettings
+from scenes.settings import (
+    CLI_OPTIONS,
+    DEFAULT_HEIGHT,
+    DEFAULT_MAX_BOUNCES,
+    DEFAULT_WIDTH,
+    RenderSettings,
+    resolve_settings,
+)
+from vpt_common.atomic_write import write_text_atomic
+from vulkan_pt.shader_compiler import check_shader_dir as _check_shader_dir
 
 EXIT_BAD_INPUT = 2
 EXIT_CANNOT_RUN = 3  # no usable Vulkan device, a missing validation layer or Python package
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, what shells report for Ctrl-C
-DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "scenes" / "default.json"
+DEFAULT_SCENE = CORPUS_DIR / "default.json"
 
 
 class MissingDependencyError(Exception):
@@ -44,19 +53,89 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
                    help="lat-long environment map (.exr or .hdr), or constant[:R[,G,B]] for a "
                         "uniform one (the default, radiance 1, for a scene without any light)")
     add_camera_option(p)
-    p.add_argument("--width", type=int, help="image width (default: manifest, else 256)")
-    p.add_argument("--height", type=int, help="image height (default: manifest, else 256)")
-    p.add_argument("--max-bounces", type=int, help="surface vertices that gather light (default 8)")
+    p.add_argument("--width", type=int,
+                   help=f"image width (default: manifest, else {DEFAULT_WIDTH})")
+    p.add_argument("--height", type=int,
+                   help=f"image height (default: manifest, else {DEFAULT_HEIGHT})")
+    p.add_argument("--max-bounces", type=int,
+                   help="surface vertices that gather light (default: manifest, else "
+                        f"{DEFAULT_MAX_BOUNCES})")
     p.add_argument(
         "--seed", type=int, default=0, help="render seed (replicates use distinct seeds)"
     )
     p.add_argument("--strict", action="store_true", help="unsupported glTF features are errors")
 
 
+MAX_WORKERS = 256
+# tcp://, tls:// or no scheme; a host name, IPv4 or [IPv6]; a port
+_ADDRESS = re.compile(r"^(?:(?:tcp|tls)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):\d{1,5}$")
+_opened: list[Any] = []  # engines this process started or connected, closed by close_executors
+
+
+def add_executor_options(p: argparse.ArgumentParser) -> None:
+    """``--cluster ADDRESS`` / ``--workers N``: where the verdict's replicates render (the
+    same images and verdicts either way; docs/distributed.md)."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--cluster", metavar="ADDRESS",
+                   help="render the replicates on the Dask cluster whose scheduler is at "
+                        "ADDRESS (e.g. tcp://10.0.0.5:8786, from `dask scheduler`; its workers "
+                        "run this checkout and see the scene files at the same paths)")
+    g.add_argument("--workers", type=int, metavar="N",
+                   help=f"start a local Dask cluster of N worker processes (1-{MAX_WORKERS}) "
+                        "for the replicates")
+
+
+def check_executor_options(args: argparse.Namespace) -> None:
+    workers, address = getattr(args, "workers", None), getattr(args, "cluster", None)
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise InputError(None, f"--workers {workers}: must be in [1, {MAX_WORKERS}]")
+    if address is not None and not _ADDRESS.match(address):
+        raise InputError(None, f"--cluster {address!r}: not a scheduler address "
+                               "(HOST:PORT or tcp://HOST:PORT)")
+
+
+def open_executor(args: argparse.Namespace, context: Any = None,
+                  device: str = "lavapipe") -> Any:
+    """The engine the options name, or None (this process); closed by close_executors. An
+    address nobody answers at is bad input."""
+    check_executor_options(args)
+    address, workers = getattr(args, "cluster", None), getattr(args, "workers", None)
+    if address is None and workers is None:
+        return None
+    require("distributed", "--cluster / --workers")
+    from oracle.executor.engines import make_executor
+
+    try:
+        executor = make_executor(address, workers, context=context, device=device)
+    except ConnectionError as exc:
+        raise InputError(None, f"--cluster {address}: {exc}") from None
+    _opened.append(executor)
+    return executor
+
+
+def executor_args(args: argparse.Namespace, executor: Any) -> list[str]:
+    """The options that send a sub-command's replicates to the same engine (report's steps):
+    the address of the cluster given or started, none for this process."""
+    if executor is None:
+        return []
+    return ["--cluster", executor.address]
+
+
+def close_executors(keep: int = 0) -> None:
+    """Close the engines opened since the first ``keep`` (all by default)."""
+    while len(_opened) > keep:
+        _opened.pop().close()
+
+
+def executors_opened() -> int:
+    return len(_opened)
+
+
 def check_shader_dir(path: Path | None) -> None:
-    """``--shader-dir``, when given, must be a folder: refused before any device opens."""
-    if path is not None and not path.is_dir():
-        raise InputError(path, "--shader-dir is not a folder")
+    """``--shader-dir``, when given, must be a shader directory (vulkan_pt.shader_compiler's
+    one rule): refused before any device opens."""
+    if path is not None:
+        _check_shader_dir(path, "--shader-dir")
 
 
 def add_camera_option(p: argparse.ArgumentParser) -> None:
@@ -77,31 +156,13 @@ class LoadedScene:
     settings: RenderSettings
 
 
-def _pick(flag, manifest_value, default):
-    if flag is not None:
-        return flag
-    return manifest_value if manifest_value is not None else default
-
-
 def resolve(args: argparse.Namespace, spp: int | None = None) -> LoadedScene:
-    """Manifest values are defaults; flags override them. Absurd values are input errors."""
+    """The scene, and its settings by scenes.settings.resolve_settings: flags override the
+    manifest's values, which override the defaults. Absurd values are input errors naming the
+    option."""
     scene, manifest = load_scene(args.scene, env=args.env, strict=getattr(args, "strict", False),
                                  camera=args.camera)
-    m = manifest
-    width = _pick(args.width, m.width if m else None, 256)
-    height = _pick(args.height, m.height if m else None, 256)
-    spp = _pick(spp, m.spp if m else None, 64)
-    bounces = _pick(args.max_bounces, m.max_bounces if m else None, 8)
-    check_image_size(width, height, args.scene)
-    check_int("--spp", spp, 1, MAX_SPP, args.scene)
-    check_int("--max-bounces", bounces, 0, MAX_BOUNCES, args.scene)
-    check_int("--seed", args.seed, 0, MAX_SEED, args.scene)
-    settings = RenderSettings(
-        width=width,
-        height=height,
-        spp=spp,
-        max_bounces=bounces,
-        seed=args.seed,
-        directional_lights=m.directional_lights if m else None,
-    )
+    settings = resolve_settings(manifest, width=args.width, height=args.height, spp=spp,
+                                max_bounces=args.max_bounces, seed=args.seed,
+                                subject=args.scene, names=CLI_OPTIONS)
     return LoadedScene(scene, manifest, settings)

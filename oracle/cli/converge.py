@@ -42,7 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", type=Path, default=Path("reports/converge"),
                    help="output folder (default reports/converge)")
     p.add_argument("--quick", action="store_true",
-                   help="CI size: validate image size, spp 1..32, 6 replicates")
+                   help="the main job's size: the validate view, spp 1..32 with 64 down to "
+                        "16 replicates per level, a 4096-spp reference")
     p.add_argument("--no-cache", action="store_true", help="render Mitsuba again")
     p.set_defaults(handler=run)
 

@@ -9,11 +9,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from oracle.atomic_write import write_text_atomic
 from oracle.cli.common import write_json
 from oracle.cli.output_paths import check_output_file
-from oracle.verdicts.coverage import collect
-from scenes.coverage import FEATURES, markdown, table, uncovered
+from oracle.verdicts.coverage import FEATURES, collect
+from oracle.verdicts.validate import SCENES_DIR
+from scenes.coverage import closed_form_manifests, report
+from vpt_common.atomic_write import write_text_atomic
 
 EXIT_UNCOVERED = 1
 
@@ -40,15 +41,16 @@ def run(args: argparse.Namespace) -> int:
         if path is not None:
             check_output_file(path, option)
     facts = collect()
-    rows = table(facts)
     scenes = [f.name for f in facts]
-    text = markdown(rows, scenes)
+    # ...and the loader's conventions, reached by the closed-form scenes (not validated).
+    text, rows, convention_rows, missing = report(
+        facts, collect(closed_form_manifests(SCENES_DIR)), FEATURES)
     print(text, end="")
-    missing = uncovered(rows)
     if args.markdown is not None:
         write_text_atomic(args.markdown, text)
     if args.json is not None:
         write_json(args.json, {"scenes": scenes, "features": rows, "uncovered": missing,
+                               "conventions": convention_rows,
                                "gaps": {ft.name: ft.gap for ft in FEATURES if ft.gap}})
     if missing:
         print(f"vpt coverage: {len(missing)} feature(s) without a scene: {', '.join(missing)}")

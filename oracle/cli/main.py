@@ -1,8 +1,9 @@
 """`vpt`: the parser of all commands and the one place that turns errors into exit codes.
 
 Every failure the user can cause is one line on stderr, ``vpt COMMAND: error: ...``, and an
-exit code: 2 bad input (files, options, output paths), 3 a machine that cannot run the command,
-130 an interrupt (Ctrl-C; outputs are written atomically, so none is left half-written).
+exit code: 2 bad input (files, options, output paths), 3 a machine that cannot run the command
+(a cluster whose workers refuse or keep failing a replicate job among them), 130 an interrupt
+(Ctrl-C; outputs are written atomically, so none is left half-written).
 """
 
 from __future__ import annotations
@@ -32,7 +33,10 @@ from oracle.cli.common import (
     EXIT_CANNOT_RUN,
     EXIT_INTERRUPTED,
     MissingDependencyError,
+    close_executors,
 )
+from oracle.executor.engines import JobError
+from oracle.executor.provenance import ProvenanceMismatchError
 from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError
 
@@ -94,12 +98,14 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as e:
         _fail(args.command, str(e))
         return EXIT_BAD_INPUT
-    except (DeviceError, MissingDependencyError) as e:
+    except (DeviceError, MissingDependencyError, ProvenanceMismatchError, JobError) as e:
         _fail(args.command, str(e))
         return EXIT_CANNOT_RUN
     except KeyboardInterrupt:
         _fail(args.command, "interrupted; no output was left half-written")
         return EXIT_INTERRUPTED
+    finally:
+        close_executors()
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ from oracle.cli.common import add_scene_options, require, resolve, write_json
 from oracle.cli.limits import MAX_REPLICATES, MIN_REPLICATES, check_int, check_replicates
 from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.imageio import write_exr
+from scenes.settings import DEFAULT_SPP
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -39,7 +40,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_scene_options(ref)
     ref.add_argument(
-        "--spp", type=int, help="samples per pixel per replicate (default: manifest, else 64)"
+        "--spp", type=int,
+        help=f"samples per pixel per replicate (default: manifest, else {DEFAULT_SPP})",
     )
     ref.add_argument(
         "--replicates", type=int, default=4, help="independent replicates K >= 2 (default 4)"
@@ -52,7 +54,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run_export(args: argparse.Namespace) -> int:
     require("mitsuba", "vpt export")
-    from reference.exporter import export_xml
+    from reference.xml_export import export_xml
 
     loaded = resolve(args)
     check_output_folder(args.output, "-o/--output")

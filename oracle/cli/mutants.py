@@ -3,22 +3,31 @@ be caught, and the clean shaders must pass the same checks.
 
 Image-level entries (vulkan_pt/harness/image_mutations.py) go through `vpt validate` on the
 scenes they name; shader-level entries (vulkan_pt/harness/mutations.py) through their named
-statistical tests (tests/vulkan_pt/shader_stats, the companions CI runs). Exit status 0 when
-every defect is caught and the clean shaders pass, 1 otherwise.
+shader checks (oracle/shader_checks/registry.py, the companions CI runs); loader entries
+(oracle/verdicts/loader_catalogue.py, `--level loader`, not part of `both`) through the loader
+checks they name, closed forms that `vpt validate` cannot see. Exit status 0 when every defect is
+caught and the clean shaders (clean loader) pass, 1 otherwise.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
-from oracle.cli.common import require, write_json
+from oracle.cli.common import add_executor_options, open_executor, require, write_json
 from oracle.cli.output_paths import check_output_file
-from oracle.verdicts.mutants import MutantResult, run_mutant, scenes_of, validate_clean
+from oracle.verdicts.loader_catalogue import LOADER_MUTATIONS
+from oracle.verdicts.mutants import (
+    MutantResult,
+    loader_clean,
+    run_loader_mutant,
+    run_mutant,
+    scenes_of,
+    validate_clean,
+)
 from oracle.verdicts.shader_battery import run_battery
 from oracle.verdicts.validate import SUITE_ALPHA, ValidateOptions, corpus, scene_alpha
 from scenes.errors import InputError
@@ -32,9 +41,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="run the defect catalogue: every deliberate shader bug must be caught",
         description=__doc__.splitlines()[0],
     )
-    p.add_argument("--level", choices=("image", "shader", "both"), default="both")
+    p.add_argument("--level", choices=("image", "shader", "both", "loader"), default="both",
+                   help="image and shader catalogues (both, the default), or the loader's")
     p.add_argument("--only", nargs="*", metavar="NAME", help="these catalogue entries only")
     p.add_argument("--json", type=Path, help="write the table")
+    add_executor_options(p)
     p.set_defaults(handler=run)
 
 
@@ -44,9 +55,13 @@ def _row(r: MutantResult) -> str:
 
 
 def _shader_level(names: set[str] | None) -> tuple[list[MutantResult], bool]:
-    with tempfile.TemporaryDirectory() as tmp:
-        companions = run_battery(None, "rejects", Path(tmp) / "rejects.xml")
-        clean = run_battery(None, "not rejects", Path(tmp) / "clean.xml")
+    # the clean shaders must pass what the chosen entries are judged by (all of it without --only)
+    named = sorted({c for m in MUTATIONS if names is not None and m.name in names
+                    for c in m.caught_by})
+    if names is not None and not named:  # --only names image-level entries alone
+        return [], True
+    companions = run_battery(None, companions=True, mutations=names)
+    clean = run_battery(None, named if names is not None else None)
     results = []
     for m in MUTATIONS:
         if names is not None and m.name not in names:
@@ -65,13 +80,14 @@ def _shader_level(names: set[str] | None) -> tuple[list[MutantResult], bool]:
 
 
 def run(args: argparse.Namespace) -> int:
-    known = {m.name for m in (*MUTATIONS, *IMAGE_MUTATIONS)}
+    known = {m.name for m in (*MUTATIONS, *IMAGE_MUTATIONS, *LOADER_MUTATIONS)}
     unknown = sorted(set(args.only or ()) - known)
     if unknown:
         raise InputError(None, f"--only: no catalogue entry named {', '.join(unknown)}")
     if args.json is not None:
         check_output_file(args.json, "--json")
-    require("mitsuba", "vpt mutants")
+    if args.level in ("image", "both"):
+        require("mitsuba", "vpt mutants")
     from vulkan_pt.renderer import open_context
 
     names = set(args.only) if args.only else None
@@ -81,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
     if args.level in ("image", "both"):
         context = open_context("lavapipe")
         alpha = scene_alpha(SUITE_ALPHA, len(corpus()))
-        opts = ValidateOptions()
+        opts = ValidateOptions(executor=open_executor(args, context))
         chosen = tuple(m for m in IMAGE_MUTATIONS if names is None or m.name in names)
         clean["image"] = validate_clean(scenes_of(chosen), alpha, opts, context)
         for m in chosen:
@@ -95,12 +111,21 @@ def run(args: argparse.Namespace) -> int:
         for r in shader_results:
             results.append(r)
             print(_row(r), flush=True)
+    if args.level == "loader":
+        chosen_loader = tuple(m for m in LOADER_MUTATIONS if names is None or m.name in names)
+        clean["loader"] = loader_clean(chosen_loader)
+        for m in chosen_loader:
+            results.append(run_loader_mutant(m))
+            print(_row(results[-1]), flush=True)
     missed = [r.name for r in results if r.caught_by is None]
     clean_ok = all(all(v.values()) if isinstance(v, dict) else v for v in clean.values())
     seconds = time.perf_counter() - start
     files = sorted({r.file for r in results})
+    kind, clean_name = ("loader", "loader passes") if args.level == "loader" else (
+        "shader", "shaders pass")
     print(f"{len(results) - len(missed)} of {len(results)} defects caught, in {len(files)} "
-          f"shader files; clean shaders {'pass' if clean_ok else 'FAIL'}; {seconds:.0f} s")
+          f"{kind} files; clean {clean_name if clean_ok else clean_name.split()[0] + ' FAIL'}; "
+          f"{seconds:.0f} s")
     if missed:
         print("not caught: " + ", ".join(missed))
     if args.json is not None:

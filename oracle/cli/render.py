@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from oracle.cli.common import add_scene_options, resolve, write_json
-from oracle.cli.limits import MAX_SPP, check_finite, check_int
+from oracle.cli.common import add_scene_options, check_shader_dir, resolve, write_json
+from oracle.cli.limits import check_finite
 from oracle.cli.output_paths import check_output_file
-from oracle.imageio import git_revision, write_exr, write_png_preview
+from oracle.cli.render_denoise import RenderDenoiser
+from oracle.cli.render_output import provenance, write_denoised, write_render
+from scenes.settings import DEFAULT_SPP, MAX_SPP, RenderSettings, check_int
 from vulkan_pt.renderer import SAMPLERS, PassOptions, Renderer
 
 REPO = Path(__file__).resolve().parents[2]
@@ -26,7 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Render a scene with the Vulkan ray-tracing reference view.",
     )
     add_scene_options(p)
-    p.add_argument("--spp", type=int, help="samples per pixel (default: manifest, else 64)")
+    p.add_argument("--spp", type=int,
+                   help=f"samples per pixel (default: manifest, else {DEFAULT_SPP})")
     p.add_argument(
         "--max-clamp",
         type=float,
@@ -61,22 +63,31 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    loaded = resolve(args, args.spp)
-    settings = loaded.settings
-    if args.no_env_sampling or args.directional_lights != "auto":
-        lights = {"auto": settings.directional_lights, "on": True, "off": False}
-        settings = replace(
-            settings,
-            env_sampling=not args.no_env_sampling,
-            directional_lights=lights[args.directional_lights],
-        )
+def _settings(args: argparse.Namespace, settings: RenderSettings) -> RenderSettings:
+    """The sampling switches of this command on top of the resolved settings."""
+    if not (args.no_env_sampling or args.directional_lights != "auto"):
+        return settings
+    lights = {"auto": settings.directional_lights, "on": True, "off": False}
+    return replace(settings, env_sampling=not args.no_env_sampling,
+                   directional_lights=lights[args.directional_lights])
+
+
+def _check(args: argparse.Namespace) -> Path:
+    """The options resolve_settings does not see; returns the output path."""
     check_finite("--max-clamp", args.max_clamp, 0.0)
     check_int("--denoise-every", args.denoise_every, 0, MAX_SPP)
+    check_shader_dir(args.shader_dir)
     out = args.output or Path("out") / f"{args.scene.stem}.exr"
     check_output_file(out, "-o/--output", suffix=".exr")
     if args.stats_json is not None:
         check_output_file(args.stats_json, "--stats-json")
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    loaded = resolve(args, args.spp)
+    settings = _settings(args, loaded.settings)
+    out = _check(args)
     options = PassOptions(
         max_clamp=args.max_clamp,
         sampler=args.sampler,
@@ -88,53 +99,13 @@ def run(args: argparse.Namespace) -> int:
     renderer = Renderer(loaded.scene, settings, options)
     setup_seconds = time.perf_counter() - t0
 
-    denoiser = None
-    if args.denoise:
-        from vulkan_pt.denoise import Denoiser
+    denoiser = RenderDenoiser(renderer, args.denoise_every) if args.denoise else None
+    stats = renderer.render(settings.spp, progress=not args.no_progress,
+                            on_batch=denoiser.on_batch if denoiser else None)
 
-        denoiser = Denoiser(
-            readback=lambda: (renderer.accumulation(), renderer.albedo(), renderer.normal()),
-            upload=renderer.upload_denoised,
-            auto_every=args.denoise_every or None,
-        )
-    on_batch = None
-    if denoiser is not None and args.denoise_every:
-
-        def on_batch(total: int) -> None:
-            denoiser.notify_samples(total)
-            denoiser.poll()
-
-    stats = renderer.render(settings.spp, progress=not args.no_progress, on_batch=on_batch)
-
-    image = renderer.accumulation()
-    header = {
-        "vpt_scene": str(args.scene),
-        "vpt_settings": json.dumps(settings.to_json(), sort_keys=True),
-        "vpt_options": json.dumps({"max_clamp": options.max_clamp, "sampler": options.sampler}),
-        "vpt_seed": str(settings.seed),
-        "vpt_spp": str(renderer.sample_count),
-        "vpt_git_revision": git_revision(REPO),
-        "vpt_device": renderer.context.device_name,
-    }
-    write_exr(
-        out,
-        image,
-        header,
-        extra_channels={
-            "albedo": renderer.albedo(),
-            "normal": renderer.normal(),
-            "invalid_samples": renderer.invalid_sample_counts(),
-        },
-    )
-    write_png_preview(out.with_suffix(".png"), image)
-    denoised_path = None
-    if denoiser is not None:
-        denoiser.wait()
-        denoiser.request()
-        denoiser.wait()
-        denoised_path = out.with_name(out.stem + ".denoised.exr")
-        write_exr(denoised_path, renderer.denoised(), header)
-        write_png_preview(denoised_path.with_suffix(".png"), renderer.denoised())
+    header = provenance(args.scene, settings, options, renderer, REPO)
+    image = write_render(out, renderer, header)
+    denoised_path = write_denoised(out, denoiser.final(), header) if denoiser else None
 
     report = {
         "scene": str(args.scene),

@@ -1,4 +1,4 @@
-"""`vpt stress`: the stiff-and-extreme battery (issue 10). Each case is a small procedural scene at
+"""`vpt stress`: the stiff-and-extreme battery. Each case is a small procedural scene at
 an extreme (roughness 0 and 1, grazing angles, normal maps at scale 100, degenerate triangles,
 10^6 dynamic range, 1e-4 to 1e5 scales, 10^5 frames, seeds near 2^32, 0 to 64 bounces, the
 roulette's clamps, a tiny firefly clamp), judged by agreement with Mitsuba (the `vpt validate`
@@ -18,7 +18,14 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from oracle.cli.common import check_shader_dir, require, write_json
+from oracle.cli.common import (
+    add_executor_options,
+    check_executor_options,
+    check_shader_dir,
+    open_executor,
+    require,
+    write_json,
+)
 from oracle.cli.limits import check_finite
 from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.verdicts.stress import (
@@ -48,6 +55,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--alpha", type=float, default=BATTERY_ALPHA,
                    help=f"family-wise level over the run's tests (default {BATTERY_ALPHA})")
     p.add_argument("--shader-dir", type=Path, help="stress these shaders (default: built-in)")
+    add_executor_options(p)
     p.set_defaults(handler=run)
 
 
@@ -80,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         check_output_folder(args.out, "--out")
     check_shader_dir(args.shader_dir)
+    check_executor_options(args)
     cases = _select(args)
     if args.list:
         for c in cases:
@@ -93,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"vpt stress: {len(cases)} case(s), battery level {args.alpha:g} (Šidák: "
           f"{alpha:.3g} per test)", flush=True)
     context = open_context("lavapipe")
+    executor = open_executor(args, context)
     start = time.perf_counter()
     outcomes: list[CaseOutcome] = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -100,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
         work.mkdir(parents=True, exist_ok=True)
         for case in tqdm(cases, unit="case", file=sys.stderr, leave=False):
             o = run_case(case, work, alpha, context, shader_dir=args.shader_dir,
+                         executor=executor,
                          progress=lambda m: tqdm.write(f"  {m}", file=sys.stderr))
             outcomes.append(o)
             tqdm.write(_row(o))
@@ -119,7 +130,8 @@ def run(args: argparse.Namespace) -> int:
                            "note.",
             "battery_alpha": args.alpha, "test_alpha": alpha, "tests": sum(c.tests() for c in
                                                                             cases),
-            "quick": bool(args.quick), "seconds": seconds, "passed": not failed,
+            "quick": bool(args.quick), "only": args.only, "battery_cases": len(CASES),
+            "seconds": seconds, "passed": not failed,
             "shader_dir": str(args.shader_dir) if args.shader_dir else "built-in",
             "provenance": {**provenance(), "command": "vpt " + " ".join(sys.argv[1:])},
             "cases": [o.to_json() for o in outcomes],

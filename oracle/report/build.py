@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from oracle.atomic_write import write_text_atomic
 from oracle.report.data import load
 from oracle.report.index_page import index_page
 from oracle.report.scene_page import scene_page
+from vpt_common.atomic_write import write_text_atomic
 
 
 def build_report(root: Path) -> list[Path]:

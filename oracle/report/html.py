@@ -23,7 +23,7 @@ h3{font-size:15px;margin:16px 0 6px}
 table{border-collapse:collapse;margin:6px 0 12px}
 td,th{padding:3px 9px;border-bottom:1px solid #e2e4ea;
 text-align:left;vertical-align:top}th{background:#eef0f5;font-weight:600}
-td.n,th.n{text-align:right;font-variant-numeric:tabular-nums}
+td.n,th.n{text-align:right;font-variant-numeric:tabular-nums}td.n{white-space:nowrap}
 .badge{display:inline-block;padding:2px 10px;border-radius:10px;font-weight:700;color:#fff}
 .pass{background:#1f8a4c}.fail{background:#c62828}.none{background:#888}
 .note{color:#556;font-size:12.5px;max-width:900px}.src{color:#778;font-size:11.5px}

@@ -197,7 +197,13 @@ def stress_section(data: ReportData) -> str:
                      num(r["p_value"]), num(r["mdb"], ".2f", 100, " %"),
                      f'{num(r["nan"], "d")} / {num(r["inf"], "d")} / {num(r["negative"], "d")}',
                      e, esc(d["stresses"])))
-    run = "the representative part (--quick)" if data.stress.value["quick"] else "every case"
+    total = data.stress.value.get("battery_cases")
+    if data.stress.value.get("only"):
+        run = f"the {len(recs)} chosen of the battery's {total or '?'} cases"
+    elif data.stress.value["quick"]:
+        run = "the representative part (--quick)"
+    else:
+        run = "every case"
     return (f"<h2>{title} {badge(failed == 0)}</h2>"
             f"<p>{len(recs) - failed} of {len(recs)} cases pass ({esc(run)}; "
             f"{num(data.stress['tests'], 'd')} tests at family level "
@@ -237,7 +243,9 @@ def calibration_section(data: ReportData) -> str:
     out = ["<h2>Calibration (A/A)</h2>",
            '<p class="note">The verdict run with a renderer against itself (disjoint seeds): '
            "its p-values should be uniform and its false-alarm rate at most its level. Dashed: "
-           "the count a uniform histogram expects.</p>"]
+           f"the count a uniform histogram expects. {num(data.calibrate['pairs'], 'd')} pairs "
+           f"per scene at {num(data.calibrate['scale'], 'g')} times the validate budget's "
+           "spp.</p>"]
     rows = []
     figs = []
     for c in data.calibrate["calibrations"]:
@@ -266,6 +274,36 @@ def calibration_section(data: ReportData) -> str:
     return "\n".join(out)
 
 
+def size_section(data: ReportData) -> str:
+    """What each step ran at the size this report was made at (the quick subset says so), and
+    the seconds each step took."""
+    settings = data.provenance["settings"] if data.provenance is not None else None
+    report_size = settings.get("size") if settings is not None else None
+    if report_size is None:
+        return ""
+    quick = report_size.value["name"] == "quick"
+    seconds = settings.get("step_seconds")
+    run = settings.value.get("commands", {})
+    rows = []
+    for s in report_size["steps"]:
+        step = s.value["step"]
+        t = seconds.get(step) if seconds is not None else None
+        what = esc(s.value["summary"]) + ("" if step in run else " (not run: <code>--steps"
+                                          "</code> / <code>--with-mutants</code>)")
+        rows.append((esc(step), what,
+                     num(t["wall_s"], ".1f", 1, " s") if t is not None else "–",
+                     num(t["cpu_s"], ".1f", 1, " s") if t is not None else "–"))
+    head = ('<p class="note"><b>This is the quick subset</b> (<code>vpt report --quick</code>, '
+            "what <code>make run</code> writes): every section is here, each at the size "
+            "below; <code>vpt report</code> without <code>--quick</code> is the full record."
+            "</p>" if quick else '<p class="note">The full record: every step at full size.</p>')
+    return (f"<h2>Size of this report: {esc(report_size.value['name'])}</h2>" + head
+            + table(["step", "what it ran", "wall", "CPU (all threads)"], rows, numeric=(2, 3))
+            + '<p class="note">Seconds of the steps as run for these files (a step whose '
+              "file was already up to date keeps the seconds of the run that made it).</p>"
+            + source(PROVENANCE))
+
+
 def provenance_section(data: ReportData) -> str:
     if data.provenance is None:
         return "<h2>Provenance</h2><p>No <code>provenance.json</code>.</p>"
@@ -291,7 +329,7 @@ def index_page(data: ReportData) -> str:
         missing = ('<p class="note">Not in this report: '
                    + ", ".join(f"<code>{esc(m)}</code>" for m in data.missing) + ".</p>")
     body = ("<h1>vpt report: is the Vulkan path tracer unbiased?</h1>" + missing
-            + scenes_section(data) + calibration_section(data) + chi2_section(data)
-            + checks_section(data) + stress_section(data) + mutants_section(data)
-            + provenance_section(data))
+            + size_section(data) + scenes_section(data) + calibration_section(data)
+            + chi2_section(data) + checks_section(data) + stress_section(data)
+            + mutants_section(data) + provenance_section(data))
     return page("vpt report", body)

@@ -43,6 +43,18 @@ def _floor_band(curve: Ref, name: str) -> Band:
                 f"[{fmt(lo)}, {fmt(hi)}]")
 
 
+def _reference_band(c: Ref, key: str = "relmse", sqrt: bool = False) -> list[Band]:
+    """The reference's own error (its noise: subtracted from every point, so a point far above
+    it is a measurement of the renderer, not of the reference)."""
+    v = c["reference"].value.get(key)
+    if v is None or not v > 0:
+        return []
+    shown = math.sqrt(v) if sqrt else v
+    return [Band(None, shown, "#666666",
+                 f"the reference's own {'RMSE' if sqrt else key.replace('relmse', 'relMSE')}: "
+                 f"{fmt(shown)}")]
+
+
 def _guide(curve: Ref, xkey: str, ykey: str, slope: float, label: str) -> list[Guide]:
     pts = [(p.value[xkey], p.value[ykey]) for p in curve["points"]
            if p.value[ykey] is not None and p.value[ykey] > 0]
@@ -99,16 +111,19 @@ def convergence_section(c: Ref | None) -> str:
               "relMSE against run time",
               series=[_series(curves[k], k, "seconds", "relmse", "relmse_se")
                       for k in TIME_CURVES],
-              bands=[_floor_band(curves[k], k) for k in ("vulkan", "vulkan_denoised")],
+              bands=[_floor_band(curves[k], k) for k in ("vulkan", "vulkan_denoised")]
+              + _reference_band(c),
               guides=_guide(raw, "seconds", "relmse", -1.0, "slope −1 (unbiased Monte Carlo)"))
     p2 = Plot("seconds of sampling (median per replicate)", "RMSE (linear radiance)",
               "RMSE against run time",
               series=[_series(curves[k], k, "seconds", "mse", "mse_se", sqrt=True)
                       for k in TIME_CURVES],
+              bands=_reference_band(c, "mse", sqrt=True),
               guides=_guide(raw, "seconds", "rmse", -0.5, "slope −1/2"))
     p3 = Plot("samples per pixel", "relMSE against the reference", "relMSE against sample count",
               series=[_series(curves[k], k, "spp", "relmse", "relmse_se") for k in TIME_CURVES],
-              bands=[_floor_band(curves[k], k) for k in ("vulkan", "vulkan_denoised")],
+              bands=[_floor_band(curves[k], k) for k in ("vulkan", "vulkan_denoised")]
+              + _reference_band(c),
               guides=_guide(raw, "spp", "relmse", -1.0, "slope −1"))
     rows = []
     for name, curve in curves.items():
@@ -129,6 +144,18 @@ def convergence_section(c: Ref | None) -> str:
     one = [(esc(side), esc(k.removesuffix("_s").replace("_", " ")), num(ref, ".3f", 1, " s"))
            for side, costs in c["one_time"].items() for k, ref in costs.items()]
     ref = c["reference"]
+    render_settings = c["settings"]["render"]
+    reps = [(num(p["spp"], "d"), num(p["replicates"], "d")) for p in raw["points"]]
+    measured = (f'Measured at {num(render_settings["width"], "d")} × '
+                f'{num(render_settings["height"], "d")} pixels; replicates per point (spp: K) '
+                + ", ".join(f"{a}: {b}" for a, b in reps) + "; each point from its own "
+                "independent replicates. ")
+    noise = ("Where a curve's time barely grows with its spp (a render call's fixed cost is "
+             "most of a small view's time: Mitsuba's at the quick size), its slope against time "
+             "is not a convergence rate; the slope against spp is. ")
+    if ref.value.get("relmse") is not None:
+        noise = (f"The reference's own relMSE is {num(ref['relmse'], '.2e')} (grey band): a "
+                 "point well above it measures the renderer, not the reference. ")
     return ("<h2>Error against run time</h2>"
             f'<div class="row">{render(p1)}{render(p2)}</div>'
             "<h3>Fitted slopes, bias floors, efficiency</h3>" + fits
@@ -137,7 +164,8 @@ def convergence_section(c: Ref | None) -> str:
               "replicates. The bias floor is the relMSE minus the replicate variance estimate: "
               "0 within its interval for an unbiased renderer, a positive constant that a "
               "biased one's curve flattens at (OIDN's is expected to be positive). Reference: "
-              f"Mitsuba {num(ref['replicates'], 'd')} × {num(ref['spp'], 'd')} spp.</p>"
+              f"Mitsuba {num(ref['replicates'], 'd')} × {num(ref['spp'], 'd')} spp. "
+              + measured + noise + "</p>"
             + f'<div class="row">{render(p3)}<div><h3>One-time costs (not in the time axis)</h3>'
             + table(["side", "cost", "seconds"], one, numeric=(2,)) + "</div></div>"
             + source(CONVERGE))

@@ -1,6 +1,6 @@
 """The BRDF sampling chi-square grid, shared by ``vpt chi2`` and the pytest suite.
 
-Grid (issue 4): roughness {1e-3, 0.01, 0.05, 0.2, 0.5, 1} x incident theta {0, 30, 60, 85,
+Grid: roughness {1e-3, 0.01, 0.05, 0.2, 0.5, 1} x incident theta {0, 30, 60, 85,
 89.5} deg x materials, per lobe:
 
 - ``diffuse``: the cosine lobe depends on none of these but the incidence (wo.z > 0), so only
@@ -116,14 +116,16 @@ def full_grid() -> list[GridPoint]:
 
 
 def select(points: list[GridPoint], lobe: str | None = None, roughness: float | None = None,
-           theta: float | None = None, metallic: float | None = None) -> list[GridPoint]:
+           theta: float | None = None, metallic: float | None = None,
+           colour: str | None = None) -> list[GridPoint]:
     """Filter; a filter on a parameter a lobe does not depend on keeps the point."""
 
     def ok(value: float | None, want: float | None) -> bool:
         return want is None or value is None or abs(value - want) <= 1e-9 * max(1.0, abs(want))
 
     return [p for p in points if (lobe is None or p.lobe == lobe) and ok(p.roughness, roughness)
-            and ok(p.theta_deg, theta) and ok(p.metallic, metallic)]
+            and ok(p.theta_deg, theta) and ok(p.metallic, metallic)
+            and (colour is None or p.colour is None or p.colour == colour)]
 
 
 @dataclass(frozen=True)

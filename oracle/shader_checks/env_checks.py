@@ -14,7 +14,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +21,7 @@ import numpy as np
 from oracle.stats.checks import CheckResult
 from oracle.stats.chi2 import pearson
 from scenes.model import EnvMap
+from vpt_common.latlong import direction_to_uv, uv_to_direction
 from vulkan_pt.gpu_scene import env_sampling_weights
 from vulkan_pt.harness.kernels import EnvKernels, EnvTable
 
@@ -33,7 +33,8 @@ POINTWISE_MISMATCH = 1e-4  # samples whose texel rounds to a neighbour at a texe
 # poles: directions closer than this to a texel row edge, or with sin(theta) below
 # POLE_SIN_MIN, may be looked up in the neighbouring row or with a wrong sin(theta). The
 # checks that compare env_pdf with env_sample's pdf leave them out (well_conditioned);
-# test_env_lookup_precision holds the lookup to the strict standard (see the issue 4 report).
+# test_env_lookup_precision holds the lookup to the strict standard, every direction included
+# (docs/design.md, Precision on lavapipe).
 ROW_EDGE_MARGIN = 3e-4
 POLE_SIN_MIN = 0.2
 
@@ -112,27 +113,6 @@ def texel_chi2(samples: EnvSamples, table: EnvTable, weights: np.ndarray, level:
                        f"statistic {res.statistic:.1f}, dof {res.dof}, p {res.p_value:.3g} "
                        f"(level {level:.3g}); {res.zero_expected_hits} samples in zero-weight "
                        f"cells", res.p_value)
-
-
-def direction_to_uv(dirs: np.ndarray, rotation_deg: float) -> tuple[np.ndarray, np.ndarray]:
-    """docs/conventions.md: world -> map frame (inverse rotation about +Y), then
-    u = atan2(x, -z) / 2 pi wrapped to [0, 1), v = acos(y) / pi."""
-    d = np.asarray(dirs, dtype=np.float64)
-    c, s = math.cos(math.radians(rotation_deg)), math.sin(math.radians(rotation_deg))
-    x = c * d[:, 0] - s * d[:, 2]
-    y = d[:, 1]
-    z = s * d[:, 0] + c * d[:, 2]
-    u = np.mod(np.arctan2(x, -z) / (2 * np.pi), 1.0)
-    v = np.arccos(np.clip(y / np.linalg.norm(d, axis=1), -1.0, 1.0)) / np.pi
-    return u, v
-
-
-def uv_to_direction(u: np.ndarray, v: np.ndarray, rotation_deg: float) -> np.ndarray:
-    phi, theta = 2 * np.pi * u, np.pi * v
-    st = np.sin(theta)
-    x, y, z = np.sin(phi) * st, np.cos(theta), -np.cos(phi) * st
-    c, s = math.cos(math.radians(rotation_deg)), math.sin(math.radians(rotation_deg))
-    return np.stack([c * x + s * z, y, -s * x + c * z], axis=1)
 
 
 @dataclass

@@ -10,8 +10,7 @@
   renderer's sequence (sample index k with frame seed k0 + k) for the PCG sampler. PCG numbers
   do not depend on the frame seed at all (pcg_u32 hashes the sample index only), so the
   after-reset sequence does not apply to them. The renderer's sequence for Sobol dimensions
-  fails on the current shader (the rotation changes every frame: see the issue 4 report);
-  ``sequences=("renderer",)`` runs it.
+  (the rotation changes every frame) is checked by ``sequences=("renderer",)``.
 - range: every value in [0, 1), including sample index 2^32 - 1, frame seeds around 2^31 and
   2^32 - 1, and u32_to_unit_float of the top u32 values.
 - Sobol: sobol_u32 equals sobol_points_uint32 (and scipy) for the first 1024 points of all 128
@@ -44,7 +43,8 @@ def _summarise(name: str, cases: list[tuple[str, float]], alpha: float) -> Check
     fails = [c for c, q in cases if not q >= level]
     return CheckResult(name, not fails,
                        f"smallest p {p:.3g} at {label} over {len(cases)} tests (Šidák level "
-                       f"{level:.3g}); failing: {fails[:5]}", p, {"failing": fails})
+                       f"{level:.3g}); failing: {fails[:5]}", p,
+                       {"failing": fails, "level": level})
 
 
 def uniformity_pixels(k: RandomKernels, alpha: float = 0.01, bins: int = 32,
@@ -71,8 +71,8 @@ def uniformity_frames(k: RandomKernels, alpha: float = 0.01, bins: int = 32,
                       pixels: tuple[tuple[int, int], ...] = ((0, 0), (77, 13)),
                       sequences: tuple[str, ...] = ("after_reset", "renderer_pcg")
                       ) -> CheckResult:
-    """``sequences``: "after_reset" (Sobol dims), "renderer" (Sobol dims; see the issue 4
-    report: fails on the current shader), "renderer_pcg" (PCG sampler, all dims)."""
+    """``sequences``: "after_reset" (Sobol dims), "renderer" (Sobol dims, sample index k with
+    frame seed k0 + k), "renderer_pcg" (PCG sampler, all dims)."""
     f = np.arange(frames, dtype=np.uint64)
     seeds = ((first_seed + f) % 2**32).astype(np.uint32)
     cases = []

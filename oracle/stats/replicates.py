@@ -49,6 +49,27 @@ def invalid_pixel_counts(image: np.ndarray) -> tuple[int, int]:
         )
 
 
+@dataclass(frozen=True)
+class InvalidSamples:
+    """Samples a renderer's shader counted as NaN, Inf or negative. They contribute zero to the
+    image and are reported, never dropped."""
+
+    nan: int = 0
+    inf: int = 0
+    negative: int = 0
+
+    def __add__(self, other: InvalidSamples) -> InvalidSamples:
+        return InvalidSamples(self.nan + other.nan, self.inf + other.inf,
+                              self.negative + other.negative)
+
+    @property
+    def total(self) -> int:
+        return self.nan + self.inf + self.negative
+
+    def as_dict(self) -> dict[str, int]:
+        return {"nan": self.nan, "inf": self.inf, "negative": self.negative}
+
+
 @dataclass
 class ReplicateResult:
     """K independent replicates of one render, from either renderer."""
@@ -63,6 +84,12 @@ class ReplicateResult:
     negative_pixels: list[int]  # per replicate: pixels with a negative channel
     images: np.ndarray | None = None  # (K, H, W, 3) float32 replicate images, when kept
     info: dict[str, Any] = field(default_factory=dict)  # renderer-specific, JSON-ready
+    # Summed over the replicates; None where the renderer does not count samples (Mitsuba).
+    invalid_samples: InvalidSamples | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.invalid_samples, dict):  # read back from a summary's JSON
+            self.invalid_samples = InvalidSamples(**self.invalid_samples)
 
     @property
     def replicates(self) -> int:
@@ -78,6 +105,7 @@ class ReplicateResult:
         seconds: list[float],
         info: dict[str, Any] | None = None,
         keep_images: bool = True,
+        invalid_samples: InvalidSamples | None = None,
     ) -> ReplicateResult:
         stack = np.stack([np.asarray(i, dtype=np.float64) for i in images])
         mean, variance_of_mean = replicate_moments(stack)
@@ -93,6 +121,7 @@ class ReplicateResult:
             negative_pixels=[c[1] for c in counts],
             images=stack.astype(np.float32) if keep_images else None,
             info=dict(info or {}),
+            invalid_samples=invalid_samples,
         )
 
     def summary(self) -> dict[str, Any]:

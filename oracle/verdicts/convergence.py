@@ -8,10 +8,20 @@ first replicate paying for a kernel compilation does not count); one-time costs 
 compilation, scene upload with BLAS/TLAS build, pipeline creation, Mitsuba's scene load and JIT,
 OIDN's first call) are measured apart and reported beside it.
 
+Replicates per level: at least ``replicates``, and at least ``level_samples`` samples per pixel
+over the level's replicates (``replicates_at``): a low-spp replicate's error is heavy-tailed (a
+firefly in one replicate moves its relMSE tenfold), so the cheap levels get many replicates and
+every level sees about the same number of samples; the error bars, one standard error over a
+level's replicates, then mean about the same at every level.
+
+The reference's own noise, relMSE_ref = mean_p V_R / (R^2 + eps), is subtracted from every
+point and recorded beside the curves (``reference.relmse``) so that a page can show it under
+them; a reference is good enough when it is well below the smallest error plotted.
+
 Seeds: the curve of index c, level i renders with master seed ``CURVE_SEED + 64 c + i`` (each
-renderer's replicate stride then gives disjoint replicate seeds), the reference with
-``REFERENCE_SEED``: no replicate of any curve shares a seed with the reference or with
-`vpt validate` (master 1).
+renderer's replicate stride then gives disjoint replicate seeds while a level has fewer
+replicates than the Vulkan stride, MAX_REPLICATES), the reference with ``REFERENCE_SEED``: no
+replicate of any curve shares a seed with the reference or with `vpt validate` (master 1).
 """
 
 from __future__ import annotations
@@ -24,8 +34,9 @@ from typing import Any
 
 import numpy as np
 
-from oracle.stats.replicates import ReplicateResult
+from oracle.stats.replicates import SEED_STRIDES, ReplicateResult
 from oracle.verdicts.error_curves import (
+    REL_EPS,
     ClampPoint,
     CurvePoint,
     clamp_point,
@@ -35,12 +46,13 @@ from oracle.verdicts.error_curves import (
 from scenes import load_scene
 from scenes.errors import InputError
 from scenes.model import Scene
-from scenes.settings import RenderSettings
+from scenes.settings import RenderSettings, resolve_settings
 
 CURVE_SEED = 1 << 20
 REFERENCE_SEED = 1 << 21
 CURVES = ("vulkan", "vulkan_denoised", "mitsuba", "vulkan_pcg")
 MAX_EQUAL_TIME_SPP = 1 << 14
+MAX_REPLICATES = SEED_STRIDES["vulkan"]  # more would reuse the next level's seeds
 
 
 @dataclass(frozen=True)
@@ -48,7 +60,8 @@ class ConvergeConfig:
     """What one scene's measurement renders. ``size`` None: the manifest's validate size."""
 
     levels: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64, 128, 256)
-    replicates: int = 16
+    replicates: int = 16  # the fewest of any level (and the clamp's)
+    level_samples: int = 256  # samples per pixel a level spends at least, over its replicates
     reference_spp: int = 1024
     reference_replicates: int = 8
     size: tuple[int, int] | None = (96, 96)
@@ -60,12 +73,23 @@ class ConvergeConfig:
     shader_dir: Path | None = None
     device: str = "lavapipe"
 
+    def __post_init__(self) -> None:
+        if not 2 <= self.replicates <= self.replicates_at(1) <= MAX_REPLICATES:
+            raise ValueError(f"replicates per level must be in [2, {MAX_REPLICATES}]")
+
+    def replicates_at(self, spp: int) -> int:
+        """A level's replicates: at least ``replicates``, and ``level_samples`` spp in all."""
+        return max(self.replicates, -(-self.level_samples // spp))
+
     @classmethod
     def quick(cls, **kw: Any) -> ConvergeConfig:
-        """CI size: the manifest's validate image size, spp 1..32, 6 replicates."""
-        return cls(levels=(1, 2, 4, 8, 16, 32), replicates=6, reference_spp=256,
-                   reference_replicates=4, size=None, clamp_thresholds=(0.5, 2.0, 8.0, 32.0),
-                   clamp_spp=16, equal_time_levels=(1, 3, 5), **kw)
+        """The main job's size (`make run`, `vpt report --quick`): the manifest's validate
+        image size, spp 1..32 with 64 down to 16 replicates per level, a reference of 4096 spp
+        (128x the top level's)."""
+        return cls(levels=(1, 2, 4, 8, 16, 32), replicates=16, level_samples=64,
+                   reference_spp=256, reference_replicates=16, size=None,
+                   clamp_thresholds=(0.5, 2.0, 8.0, 32.0), clamp_spp=8,
+                   equal_time_levels=(1, 3, 5), **kw)
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -117,19 +141,18 @@ class SceneConvergence:
 
 
 def scene_settings(path: Path, config: ConvergeConfig) -> tuple[str, Scene, RenderSettings]:
+    """The curves' settings: ``config.size``, else the validate budget's image size (the
+    curves and the verdict at one size), else the scene's own (scenes.settings.resolve_settings)."""
     scene, manifest = load_scene(path)
+    width = height = None
     if config.size is not None:
         width, height = config.size
     elif manifest is not None and manifest.validate is not None:
         width, height = manifest.validate.width, manifest.validate.height
-    else:
-        width, height = 64, 64
     if scene.camera is None:
         raise InputError(path, "the scene has no camera")
-    settings = RenderSettings(
-        width=width, height=height, spp=config.levels[0],
-        max_bounces=manifest.max_bounces if manifest else 8, seed=CURVE_SEED,
-        directional_lights=manifest.directional_lights if manifest else None)
+    settings = resolve_settings(manifest, width=width, height=height, spp=config.levels[0],
+                                seed=CURVE_SEED, subject=path)
     return (manifest.name if manifest else Path(path).stem), scene, settings
 
 
@@ -170,19 +193,19 @@ class _Sides:
         self.device = r.device_info()
         return r.albedo(), r.normal()
 
-    def vulkan(self, spp: int, seed: int, sampler: str = "sobol",
+    def vulkan(self, spp: int, seed: int, replicates: int, sampler: str = "sobol",
                max_clamp: float = 0.0) -> ReplicateResult:
         from vulkan_pt.replicates import render_replicates
 
         return render_replicates(self.scene, replace(self.settings, spp=spp, seed=seed),
-                                 self.config.replicates, self.pass_options(sampler, max_clamp),
+                                 replicates, self.pass_options(sampler, max_clamp),
                                  context=self.context, keep_images=True)
 
-    def mitsuba(self, spp: int, seed: int, replicates: int | None = None) -> ReplicateResult:
+    def mitsuba(self, spp: int, seed: int, replicates: int) -> ReplicateResult:
         from reference.ground_truth import render_reference
 
         return render_reference(self.scene, replace(self.settings, spp=spp, seed=seed),
-                                replicates or self.config.replicates,
+                                replicates,
                                 cache_dir=self.config.cache_dir, use_cache=self.config.use_cache)
 
     def mitsuba_one_time(self) -> None:
@@ -240,6 +263,8 @@ def converge_scene(path: Path, config: ConvergeConfig, out_dir: Path, context: A
     say(f"{name}: reference {config.reference_replicates} x {config.reference_spp} spp")
     ref = sides.mitsuba(config.reference_spp, REFERENCE_SEED, config.reference_replicates)
     ref_var = ref.variance_of_mean
+    ref_weights = 1.0 / (ref.mean * ref.mean + REL_EPS)
+    ref_noise = {"relmse": float((ref_var * ref_weights).mean()), "mse": float(ref_var.mean())}
     ref_file = save("reference", ref.mean, vpt_spp=str(config.reference_spp * ref.replicates))
     albedo, normal = sides.features(config.levels[-1])
     sides.mitsuba_one_time()
@@ -250,19 +275,19 @@ def converge_scene(path: Path, config: ConvergeConfig, out_dir: Path, context: A
     curves = {c: Curve(c) for c in CURVES}
     level_images: dict[int, tuple[ReplicateResult, np.ndarray, list[float]]] = {}
     for i, spp in enumerate(config.levels):
-        say(f"{name}: {spp} spp x {config.replicates} replicates, Vulkan (Sobol, PCG, "
-            "denoised) and Mitsuba")
-        vk = sides.vulkan(spp, CURVE_SEED + i)
+        k = config.replicates_at(spp)
+        say(f"{name}: {spp} spp x {k} replicates, Vulkan (Sobol, PCG, denoised) and Mitsuba")
+        vk = sides.vulkan(spp, CURVE_SEED + i, k)
         curves["vulkan"].points.append(curve_point(vk.images, vk.seconds, ref.mean, ref_var, spp))
         den, den_s = _denoise_all(vk.images, albedo, normal)
         den_total = [a + b for a, b in zip(vk.seconds, den_s, strict=True)]
         curves["vulkan_denoised"].points.append(
             curve_point(den, den_total, ref.mean, ref_var, spp))
         level_images[i] = (vk, den, den_total)
-        pcg = sides.vulkan(spp, CURVE_SEED + 64 + i, sampler="pcg")
+        pcg = sides.vulkan(spp, CURVE_SEED + 64 + i, k, sampler="pcg")
         curves["vulkan_pcg"].points.append(
             curve_point(pcg.images, pcg.seconds, ref.mean, ref_var, spp))
-        mi_r = sides.mitsuba(spp, CURVE_SEED + 128 + i)
+        mi_r = sides.mitsuba(spp, CURVE_SEED + 128 + i, k)
         curves["mitsuba"].points.append(
             curve_point(mi_r.images, mi_r.seconds, ref.mean, ref_var, spp))
 
@@ -293,7 +318,8 @@ def converge_scene(path: Path, config: ConvergeConfig, out_dir: Path, context: A
     say(f"{name}: firefly clamp at {', '.join(f'{t:g}' for t in config.clamp_thresholds)}")
     clamp = []
     for j, threshold in enumerate((0.0, *config.clamp_thresholds)):
-        r = sides.vulkan(config.clamp_spp, CURVE_SEED + 256 + j, max_clamp=threshold)
+        r = sides.vulkan(config.clamp_spp, CURVE_SEED + 256 + j, config.replicates,
+                         max_clamp=threshold)
         clamp.append(clamp_point(threshold, r.images, r.seconds, ref.mean, ref_var,
                                  config.clamp_spp))
 
@@ -304,7 +330,7 @@ def converge_scene(path: Path, config: ConvergeConfig, out_dir: Path, context: A
                   "seeds": {"curve_base": CURVE_SEED, "reference": REFERENCE_SEED}},
         reference={"spp": config.reference_spp, "replicates": ref.replicates,
                    "seconds": float(sum(ref.seconds)), "file": ref_file,
-                   "cache_hit": bool(ref.info.get("cache_hit"))},
+                   "cache_hit": bool(ref.info.get("cache_hit")), **ref_noise},
         one_time=sides.one_time, curves=curves, equal_time=equal_time, clamp=clamp,
         files=files, seconds=time.perf_counter() - start,
     )

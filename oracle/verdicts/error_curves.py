@@ -11,10 +11,11 @@ with variance of the mean V_R, replicate sample variance s^2 with ddof 1):
   replicates, the unit of independence: the delete-one jackknife over the K replicates, with
   Student's t on K - 1 degrees of freedom. (An interval that treated the pixels as independent
   under-covered on heavy-tailed scenes — a sun, a small light — where one replicate's fireflies
-  move many pixels together; tests/test_error_curves.py measures the coverage of both.) The
-  reference's own noise enters every jackknife estimate alike, so the interval leaves it out:
-  with the reference at 32x the top level's samples it is a small part. An unbiased renderer's
-  floor is 0 within the interval, a biased one's a positive constant that its MSE flattens at.
+  move many pixels together; tests/oracle/verdicts/test_error_curves.py measures the coverage of
+  both.) The reference's own noise enters every jackknife estimate alike, so the interval leaves
+  it out: with the reference at 32x the top level's samples it is a small part. An unbiased
+  renderer's floor is 0 within the interval, a biased one's a positive constant that its MSE
+  flattens at.
 - efficiency = 1 / (relative variance x seconds), the relative variance mean_p s^2 / (R^2 + eps).
 """
 

@@ -1,13 +1,14 @@
-"""`vpt stress`'s engine: the stiff-and-extreme battery of issue 10. Each case is a procedural
+"""`vpt stress`'s engine: the stiff-and-extreme battery (docs/stress.md). Each case is a procedural
 scene (oracle/verdicts/stress_scenes.py) written with a manifest into a work folder and judged by
 one or more of
 
 - **agreement**: `validate_scene` against Mitsuba (the `vpt validate` statistics), at the case's
   Šidák share of the battery's level;
 - **energy**: a closed form (a furnace, a black map, a directly seen constant) that the Vulkan
-  replicates' mean over a region must meet: |measured - expected| <= tolerance + z * se, z the
-  two-sided normal quantile at the test's level, se from the replicates. A tolerance is stated
-  with its reason; 0 where the closed form is exact;
+  replicates' mean over a region must meet: |measured - expected| <= tolerance + t * se, se from
+  the K replicates and t Student's quantile with K - 1 degrees of freedom at the test's level
+  (two-sided; one-sided for an upper bound), oracle.stats.one_sample. A tolerance is stated
+  with its reason; 0 where the closed form is exact (a tolerance only lowers the level);
 - **vulkan_only**: a check Mitsuba cannot make (RNG wrap-around, 10^5-frame accumulation, an
   8k x 4k map), an A/B Welch test between two Vulkan runs whose expectations must be equal.
 
@@ -25,13 +26,14 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
-from scipy.stats import norm
 
+from oracle.stats.checks import CheckResult
 from oracle.stats.corrections import sidak
-from oracle.stats.replicates import ReplicateResult
+from oracle.stats.one_sample import t_bound
+from oracle.stats.replicates import InvalidSamples, ReplicateResult
 from oracle.verdicts.validate import ValidateOptions, validate_scene
 from scenes import load_scene
 from scenes.corpus import SceneSpec
@@ -54,17 +56,13 @@ class EnergyCheck:
     kind: str = "equal"  # "equal": |m - e| <= bound; "at_most": m - e <= bound (an upper bound)
 
 
-@dataclass
-class CheckResult:
-    """The outcome of a Vulkan-only check: its p-value (None: a deterministic check), whether it
-    passed, and what happened."""
+class StressCheck(Protocol):
+    """A Vulkan-only check: the case, its work folder, the case's level, the shared Vulkan
+    context and the shader directory under test (None: the built-in) -> its result (p_value
+    None for a deterministic check)."""
 
-    passed: bool
-    note: str
-    p_value: float | None = None
-    mdb: float | None = None
-    invalid: dict[str, int] = field(default_factory=dict)
-    extra: dict[str, Any] = field(default_factory=dict)
+    def __call__(self, case: StressCase, work: Path, alpha: float, context: Any,
+                 shader_dir: Path | None = None) -> CheckResult: ...
 
 
 @dataclass(frozen=True)
@@ -75,10 +73,7 @@ class StressCase:
     judged_by: tuple[str, ...]  # a subset of JUDGES
     scene: Callable[[], SceneSpec] | None = None
     energy: EnergyCheck | None = None
-    # Vulkan-only: a function (case, work folder, level, context, shader_dir) -> CheckResult,
-    # and why
-    # Mitsuba cannot judge it.
-    check: Callable[[StressCase, Path, float, Any], CheckResult] | None = None
+    check: StressCheck | None = None  # Vulkan-only, with ``reason``: why Mitsuba cannot judge it
     reason: str = ""
     expected_failure: bool = False
     max_clamp: float = 0.0
@@ -173,8 +168,9 @@ def region_mask(surface: np.ndarray, region: str) -> np.ndarray:
 
 def energy_test(check: EnergyCheck, result: ReplicateResult, mask: np.ndarray | None,
                 alpha: float) -> dict[str, Any]:
-    """|mean over the region - expected| <= tolerance + z se, se from the replicates: the mean of
-    the region's per-replicate means has variance var(region mean) / K."""
+    """|mean over the region - expected| <= tolerance + t se (see oracle.stats.one_sample), the
+    statistic one region mean per replicate: K independent values, whatever the correlation of
+    the pixels inside one replicate."""
     images = np.asarray(result.images, dtype=np.float64)  # (K, H, W, C)
     if mask is None:
         per_rep = images.mean(axis=(1, 2, 3))
@@ -183,23 +179,19 @@ def energy_test(check: EnergyCheck, result: ReplicateResult, mask: np.ndarray | 
         if not m.any():
             raise ValueError(f"energy region '{check.region}' is empty")
         per_rep = images[:, m, :].mean(axis=(1, 2))
-    k = len(per_rep)
-    measured = float(per_rep.mean())
-    se = float(per_rep.std(ddof=1) / math.sqrt(k)) if k > 1 else 0.0
-    z = float(norm.isf(alpha / 2))
-    bound = check.tolerance + z * se
-    error = (abs(measured - check.expected) if check.kind == "equal"
-             else measured - check.expected)
-    return {"kind": check.kind, "measured": measured, "expected": check.expected,
-            "tolerance": check.tolerance,
-            "se": se, "z": z, "bound": bound, "error": error, "passed": bool(error <= bound),
+    b = t_bound(per_rep, check.expected, alpha, check.tolerance, check.kind)
+    return {"kind": check.kind, "measured": b.measured, "expected": b.expected,
+            "tolerance": b.tolerance, "se": b.se, "dof": b.dof, "t": b.quantile,
+            "bound": b.bound, "error": b.error, "passed": bool(b.passed),
             "region": check.region, "why": check.why}
 
 
 def run_case(case: StressCase, work: Path, alpha: float, context: Any,
              cache_dir: Path | None = None, shader_dir: Path | None = None,
-             progress: Callable[[str], None] | None = None) -> CaseOutcome:
-    """One case at per-test level ``alpha``."""
+             progress: Callable[[str], None] | None = None,
+             executor: Any = None) -> CaseOutcome:
+    """One case at per-test level ``alpha``; its agreement replicates on ``executor`` (None:
+    this process)."""
     say = progress or (lambda _m: None)
     start = time.perf_counter()
     out = CaseOutcome(case.name, case.group, case.stresses, list(case.judged_by), passed=False,
@@ -209,7 +201,7 @@ def run_case(case: StressCase, work: Path, alpha: float, context: Any,
     if "agreement" in case.judged_by or "energy" in case.judged_by:
         path = write_case_scene(case, work)
         opts = ValidateOptions(max_clamp=case.max_clamp, cache_dir=cache_dir,
-                               shader_dir=shader_dir)
+                               shader_dir=shader_dir, executor=executor)
         if "agreement" in case.judged_by:
             say(f"{case.name}: validate against Mitsuba")
             # Cases whose surfaces are exactly 0 (B = 0) have no noisy pixel: the relative
@@ -244,13 +236,13 @@ def run_case(case: StressCase, work: Path, alpha: float, context: Any,
         out.mdb = r.mdb if out.mdb is None else out.mdb
         for key in ("nan", "inf", "negative"):
             setattr(out, key, getattr(out, key) + int(r.invalid.get(key, 0)))
-        out.extra.update(r.extra)
-        notes.append(r.note)
+        out.extra.update(r.details)
+        notes.append(r.summary)
         if not r.passed:
             if r.p_value is not None and r.p_value <= alpha:
                 biased.append(f"Vulkan-only A/B p = {r.p_value:.3g}")
             else:
-                out.failures.append(r.note)
+                out.failures.append(r.summary)
     out.p_value = min(out.p_values.values()) if out.p_values else None
     found_bias = bool(biased)
     if found_bias and not case.expected_failure:
@@ -281,8 +273,7 @@ def _vulkan_only_replicates(path: Path, context: Any,
     res = render_replicates(scene, settings, v.replicates,
                             PassOptions(max_clamp=0.0, shader_dir=shader_dir), context=context,
                             keep_images=True)
-    stats = res.info.get("stats", {})
-    return res, {k: int(stats.get(f"{k}_samples", 0)) for k in ("nan", "inf", "negative")}
+    return res, (res.invalid_samples or InvalidSamples()).as_dict()
 
 
 def provenance() -> dict[str, Any]:

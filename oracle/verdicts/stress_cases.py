@@ -1,4 +1,4 @@
-"""The stress battery's catalogue (issue 10): one StressCase per stiff or extreme input, grouped as
+"""The stress battery's catalogue: one StressCase per stiff or extreme input, grouped as
 the issue lists them. Data, not code: the scenes live in stress_scenes.py, the Vulkan-only checks
 in stress_checks.py, the engine in stress.py. ``quick`` marks the representative CI part."""
 

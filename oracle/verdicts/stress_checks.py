@@ -14,8 +14,10 @@ from typing import Any
 import numpy as np
 from scipy.stats import norm
 
+from oracle.stats.checks import CheckResult
 from oracle.stats.image_test import compare_images
-from oracle.verdicts.stress import CheckResult, StressCase
+from oracle.stats.replicates import InvalidSamples
+from oracle.verdicts.stress import StressCase, StressCheck
 from oracle.verdicts.stress_scenes import baked_trio, env_sun, rough_trio, sky, spheres
 from scenes import load_scene
 from scenes import procedural as pg
@@ -42,15 +44,14 @@ def render_side(scene: Scene, settings: RenderSettings, side: Side, context: Any
 
     r = Renderer(scene, settings, PassOptions(max_clamp=0.0, shader_dir=shader_dir),
                  context=context)
-    images, invalid = [], {"nan": 0, "inf": 0, "negative": 0}
+    images, invalid = [], InvalidSamples()
     for seed, frame_seed in zip(side.seeds, side.frame_seeds, strict=True):
         r.apply_settings(RenderSettings(**{**settings.to_json(), "seed": int(seed)}))
-        r.raw.frame_seed = int(frame_seed) % U32
+        r.frame_seed = int(frame_seed) % U32
         stats = r.render(settings.spp)
         images.append(r.accumulation().astype(np.float64))
-        for k in invalid:
-            invalid[k] += getattr(stats, f"{k}_samples")
-    return np.asarray(images), invalid
+        invalid += stats.invalid_samples
+    return np.asarray(images), invalid.as_dict()
 
 
 def ab_test(a: np.ndarray, b: np.ndarray, alpha: float) -> tuple[float, float, bool]:
@@ -92,7 +93,8 @@ def rng_wrap(case: StressCase, work: Path, alpha: float, context: Any,
     note = (f"seeds 2^31-4..2^31+3 and 2^32-8..2^32-1, frame seeds wrapping mid-accumulation vs "
             f"ordinary seeds: A/B p = {p:.3g}, detectable {100 * mdb:.2f} %; "
             f"RenderSettings(seed=2^32): {bad_seed}")
-    return CheckResult(ok and bad_seed.startswith("refused"), note, p, mdb, _add(inv_a, inv_b))
+    return CheckResult(case.name, ok and bad_seed.startswith("refused"), note, p_value=p, mdb=mdb,
+                       invalid=_add(inv_a, inv_b))
 
 
 def _seed_refused() -> str:
@@ -106,7 +108,7 @@ def _seed_refused() -> str:
 # -- scale and position ---------------------------------------------------------------------------
 
 
-def scale_invariance(scale: float) -> Any:
+def scale_invariance(scale: float) -> StressCheck:
     def check(case: StressCase, work: Path, alpha: float, context: Any,
               shader_dir: Path | None = None) -> CheckResult:
         scaled = spheres(case.name + "_scaled", rough_trio(), sky(), "scaled", scale=scale,
@@ -118,7 +120,7 @@ def scale_invariance(scale: float) -> Any:
     return check
 
 
-def offset_invariance(offset: float) -> Any:
+def offset_invariance(offset: float) -> StressCheck:
     def check(case: StressCase, work: Path, alpha: float, context: Any,
               shader_dir: Path | None = None) -> CheckResult:
         return _translated_pair(case, work, alpha, context,
@@ -147,7 +149,7 @@ def _translated_pair(case: StressCase, work: Path, alpha: float, context: Any, a
     p, mdb, ok = ab_test(a, b, alpha)
     note = (f"{what} vs the same geometry at scale 1 at the origin: A/B p = {p:.3g}, "
             f"bias {_rel_bias(a, b):+.3f} %, detectable {100 * mdb:.2f} %")
-    return CheckResult(ok, note, p, mdb, _add(inv_a, inv_b))
+    return CheckResult(case.name, ok, note, p_value=p, mdb=mdb, invalid=_add(inv_a, inv_b))
 
 
 def _rel_bias(a: np.ndarray, b: np.ndarray) -> float:
@@ -157,7 +159,7 @@ def _rel_bias(a: np.ndarray, b: np.ndarray) -> float:
 # -- long accumulation -----------------------------------------------------------------------------
 
 
-def long_accumulation(frames: int) -> Any:
+def long_accumulation(frames: int) -> StressCheck:
     def check(case: StressCase, work: Path, alpha: float, context: Any,
               shader_dir: Path | None = None) -> CheckResult:
         return _long_accumulation(case, work, alpha, context, frames, shader_dir)
@@ -183,10 +185,10 @@ def _long_accumulation(case: StressCase, work: Path, alpha: float, context: Any,
     settings = RenderSettings(size, size, frames, max_bounces=3, seed=7)
     r = Renderer(scene, settings, PassOptions(max_clamp=0.0, shader_dir=shader_dir),
                  context=context)
-    r.raw.frame_seed = U32 - frames // 2
+    r.frame_seed = U32 - frames // 2
     stats = r.render(frames)
     long_img = r.accumulation().astype(np.float64)
-    inv = {k2: getattr(stats, f"{k2}_samples") for k2 in ("nan", "inf", "negative")}
+    inv = stats.invalid_samples.as_dict()
     b, inv_b = render_side(scene, RenderSettings(size, size, short, max_bounces=3, seed=0),
                            Side([5000 + i for i in range(k)], [0] * k), context, shader_dir)
     env_px = np.linalg.norm(r.normal(), axis=-1) == 0
@@ -203,9 +205,9 @@ def _long_accumulation(case: StressCase, work: Path, alpha: float, context: Any,
             f" image mean {a_stat:.6f} vs 16 x 256 spp {per_rep.mean():.6f} (rel {rel:.2e}, "
             f"p = {p:.3g}); constant-env pixels drift {drift:.2e} from 1 "
             f"(tolerance {DRIFT_TOLERANCE:g})")
-    return CheckResult(ok, note, p, None, _add(inv, inv_b),
-                       {"frames": frames, "ms_per_frame": stats.ms_per_frame, "drift": drift,
-                        "rel_difference": rel})
+    return CheckResult(case.name, ok, note, p_value=p, invalid=_add(inv, inv_b),
+                       details={"frames": frames, "ms_per_frame": stats.ms_per_frame,
+                                "drift": drift, "rel_difference": rel})
 
 
 # A constant sample c averaged by mix(old, c, 1/(n+1)) = old + (c - old) / (n + 1) stays c up to
@@ -236,7 +238,7 @@ def env_8k(case: StressCase, work: Path, alpha: float, context: Any,
                            Side([200 + i for i in range(k)], [0] * k), context, shader_dir)
     p, mdb, ok = ab_test(a, b, alpha)
     note = f"8192x4096 vs 64x32 map of one function: A/B p = {p:.3g}, detectable {100 * mdb:.2f} %"
-    return CheckResult(ok, note, p, mdb, _add(inv_a, inv_b))
+    return CheckResult(case.name, ok, note, p_value=p, mdb=mdb, invalid=_add(inv_a, inv_b))
 
 
 def smooth_env(width: int, height: int) -> np.ndarray:
@@ -265,7 +267,7 @@ def finite_normals(case: StressCase, work: Path, alpha: float, context: Any,
                  context=context)
     r.render(4)
     bad = int(np.count_nonzero(~np.isfinite(r.normal()).all(axis=-1)))
-    return CheckResult(bad == 0, f"{bad} pixel(s) with a non-finite shading normal")
+    return CheckResult(case.name, bad == 0, f"{bad} pixel(s) with a non-finite shading normal")
 
 
 # -- the loader's refusals -------------------------------------------------------------------------
@@ -290,4 +292,4 @@ def tiny_env(case: StressCase, work: Path, alpha: float, context: Any,
             good = "too small" in msg and "\n" not in msg
             ok &= good
             notes.append(f"{w}x{h} refused: '{msg.split(': ')[-1]}'")
-    return CheckResult(ok, "; ".join(notes))
+    return CheckResult(case.name, ok, "; ".join(notes))

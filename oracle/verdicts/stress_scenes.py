@@ -1,4 +1,4 @@
-"""The stress battery's procedural scenes (issue 10): small glTF scenes, each built to push one
+"""The stress battery's procedural scenes: small glTF scenes, each built to push one
 input to its extreme, as SceneSpecs that `scenes.generate.write_scene` writes next to a manifest
 with a `validate` budget. Sizes stay tiny (32x32 and below) so the battery fits a CI budget.
 
@@ -14,9 +14,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from scenes import procedural as pg
-from scenes.corpus import SceneSpec
+from scenes.corpus import SceneSpec, add_camera, add_object, validate_budget
 from scenes.gltf_builder import GltfBuilder, MaterialSpec
-from scenes.transforms import facing, look_at
+from scenes.transforms import facing
 
 SIZE = 32  # image side of most cases
 ROUGH_MIN = 0.0  # the smallest roughness the loader accepts (glTF: [0, 1]); renders as 0.01
@@ -24,8 +24,9 @@ ROUGH_MIN = 0.0  # the smallest roughness the loader accepts (glTF: [0, 1]); ren
 
 def budget(spp: int = 16, reference_spp: int = 32, replicates: int = 16,
            width: int = SIZE, height: int = SIZE) -> dict[str, int]:
-    return {"width": width, "height": height, "spp": spp, "replicates": replicates,
-            "reference_spp": reference_spp, "reference_replicates": replicates}
+    """A stress case's `validate` budget: the same number of replicates on both sides."""
+    return validate_budget(width, height, spp=spp, replicates=replicates,
+                           reference_spp=reference_spp, reference_replicates=replicates)
 
 
 def sky(width: int = 64, height: int = 32) -> np.ndarray:
@@ -39,15 +40,9 @@ def sky(width: int = 64, height: int = 32) -> np.ndarray:
 
 
 def _camera(b: GltfBuilder, eye: Sequence[float], target: Sequence[float], yfov_deg: float,
-            znear: float = 0.01, aspect: float = 1.0) -> None:
-    cam = b.add_camera(math.radians(yfov_deg), aspect, znear=znear)
-    t, r = look_at(eye, target)
-    b.add_node("camera", camera=cam, translation=t, rotation=r)
-
-
-def _object(b: GltfBuilder, name: str, mesh: pg.MeshData, material: int, **node: object) -> None:
-    m = b.add_mesh(name, material=material, **mesh.arrays())
-    b.add_node(name, mesh=m, **node)  # type: ignore[arg-type]
+            znear: float = 0.01) -> None:
+    """The corpus's look-at camera for the battery's square images (aspect 1)."""
+    add_camera(b, 1, 1, eye, target, yfov_deg, znear=znear)
 
 
 def _spec(name: str, b: GltfBuilder, env: np.ndarray | None, description: str, *,
@@ -77,11 +72,11 @@ def spheres(name: str, materials: Sequence[MaterialSpec], env: np.ndarray, descr
         x = (i - (n - 1) / 2) * 2.2 * scale
         r = scale
         at = tuple(o + np.array([x, 0.0, 0.0]))
-        _object(b, f"sphere{i}", pg.uv_sphere(1.0), mat, translation=at, scale=(r, r, r))
+        add_object(b, f"sphere{i}", pg.uv_sphere(1.0), mat, translation=at, scale=(r, r, r))
     if floor:  # a floor touching the spheres: contact, where a wrong ray offset leaks or shadows
         grey = b.add_material(MaterialSpec("floor", base_color=(0.5, 0.5, 0.5, 1.0)))
         at = tuple(o + np.array([0.0, -scale, 0.0]))
-        _object(b, "floor", pg.plane(12.0, 12.0), grey, translation=at,
+        add_object(b, "floor", pg.plane(12.0, 12.0), grey, translation=at,
                 scale=(scale, scale, scale))
     dist = 1.6 * max(n, 2) * scale / math.tan(math.radians(20.0))
     eye = o + np.array([0.0, 0.4 * dist if floor else 0.0, dist])
@@ -105,11 +100,11 @@ def baked_trio(name: str, offset: float, floor: bool = True) -> SceneSpec:
                            mesh.indices)
 
     for i, m in enumerate(rough_trio()):
-        _object(b, f"sphere{i}", place(pg.uv_sphere(1.0), ((i - 1) * 2.2, 0.0, 0.0)),
+        add_object(b, f"sphere{i}", place(pg.uv_sphere(1.0), ((i - 1) * 2.2, 0.0, 0.0)),
                 b.add_material(m))
     if floor:
         grey = b.add_material(MaterialSpec("floor", base_color=(0.5, 0.5, 0.5, 1.0)))
-        _object(b, "floor", place(pg.plane(12.0, 12.0), (0.0, -1.0, 0.0)), grey)
+        add_object(b, "floor", place(pg.plane(12.0, 12.0), (0.0, -1.0, 0.0)), grey)
     eye = np.array([0.0, 1.5, 9.0]) + offset  # 1e5 + 9 and 1e5 + 1.5 are exact in float32
     _camera(b, eye, np.array([0.0, -0.2, 0.0]) + offset, 40.0)
     return _spec(name, b, sky(), f"Three spheres on a floor, vertices at {offset:g} + x.")
@@ -128,7 +123,7 @@ def grazing(name: str, cos_light: float) -> SceneSpec:
     horizon, lit by a directional light at n.l = ``cos_light`` (and a sky)."""
     b = GltfBuilder()
     mat = b.add_material(MaterialSpec("floor", base_color=(0.8, 0.8, 0.8, 1.0), roughness=0.3))
-    _object(b, "floor", pg.plane(2e6, 2e6), mat)
+    add_object(b, "floor", pg.plane(2e6, 2e6), mat)
     height = 1e-2
     _camera(b, (0.0, height, 0.0), (0.0, height - 0.05, -1.0), 8.0, znear=1e-3)
     elevation = math.asin(cos_light)
@@ -152,8 +147,8 @@ def normal_map_extreme(name: str, scale: float) -> SceneSpec:
                                       normal_texture=tex, normal_scale=scale))
     metal = b.add_material(MaterialSpec("bumpy_metal", metallic=1.0, roughness=0.2,
                                         normal_texture=tex, normal_scale=scale))
-    _object(b, "floor", pg.plane(6.0, 6.0, uv_scale=3.0), mat, translation=(0.0, -1.0, 0.0))
-    _object(b, "sphere", pg.uv_sphere(1.0, uv_scale=(4.0, 2.0)), metal)
+    add_object(b, "floor", pg.plane(6.0, 6.0, uv_scale=3.0), mat, translation=(0.0, -1.0, 0.0))
+    add_object(b, "sphere", pg.uv_sphere(1.0, uv_scale=(4.0, 2.0)), metal)
     _camera(b, (0.0, 0.8, 4.0), (0.0, -0.2, 0.0), 45.0)
     return _spec(name, b, sky(), f"Normal-mapped floor and sphere, normal scale {scale:g} on "
                  "nearly tangent map normals: shading normals far below the surface.")
@@ -165,9 +160,9 @@ def back_faces(name: str) -> SceneSpec:
     grey = b.add_material(MaterialSpec("grey", base_color=(0.6, 0.6, 0.6, 1.0), roughness=0.5))
     metal = b.add_material(MaterialSpec("metal", metallic=1.0, roughness=0.1))
     q = pg.quad(1.2, 1.2)
-    _object(b, "back_quad", q, grey, translation=(-0.7, 0.0, 0.0), rotation=facing((0, 0, 1)))
-    _object(b, "back_metal", q, metal, translation=(0.7, 0.0, 0.0), rotation=facing((0, 0, 1)))
-    _object(b, "front_quad", q, grey, translation=(0.0, -1.2, -0.5))
+    add_object(b, "back_quad", q, grey, translation=(-0.7, 0.0, 0.0), rotation=facing((0, 0, 1)))
+    add_object(b, "back_metal", q, metal, translation=(0.7, 0.0, 0.0), rotation=facing((0, 0, 1)))
+    add_object(b, "front_quad", q, grey, translation=(0.0, -1.2, -0.5))
     _camera(b, (0.0, 0.0, 3.0), (0.0, -0.2, 0.0), 60.0)
     return _spec(name, b, sky(), "Single-sided quads showing the camera their backs (black, "
                  "occluding) beside a front-facing one.")
@@ -205,7 +200,7 @@ def degenerate(name: str, zero_normals: bool) -> SceneSpec:
     mesh = pg.MeshData(pos.astype(np.float32), normals.astype(np.float32),
                        uvs.astype(np.float32), tangents.astype(np.float32),
                        np.array(tris, dtype=np.uint32))
-    _object(b, "floor", mesh, mat)
+    add_object(b, "floor", mesh, mat)
     _camera(b, (0.0, -1.5, 2.5), (0.0, 0.0, 0.0), 50.0)
     what = ("zero-length normals and tangents (every third vertex and the bottom rows), "
             if zero_normals else "")
@@ -217,11 +212,11 @@ def thin_and_coincident(name: str) -> SceneSpec:
     of two coincident faces a ray hits is unspecified, so both carry the same material."""
     b = GltfBuilder()
     grey = b.add_material(MaterialSpec("grey", base_color=(0.7, 0.6, 0.5, 1.0), roughness=0.4))
-    _object(b, "slab", pg.box((1.2, 1e-5, 1.2)), grey, translation=(-0.7, 0.0, 0.0),
+    add_object(b, "slab", pg.box((1.2, 1e-5, 1.2)), grey, translation=(-0.7, 0.0, 0.0),
             rotation=facing((0.0, -0.6, -0.8)))
     q = pg.quad(1.2, 1.2)
-    _object(b, "coincident_a", q, grey, translation=(0.7, 0.0, 0.0))
-    _object(b, "coincident_b", q, grey, translation=(0.7, 0.0, 0.0))
+    add_object(b, "coincident_a", q, grey, translation=(0.7, 0.0, 0.0))
+    add_object(b, "coincident_b", q, grey, translation=(0.7, 0.0, 0.0))
     _camera(b, (0.0, 0.3, 3.0), (0.0, 0.0, 0.0), 50.0)
     return _spec(name, b, sky(), "A 1e-5 thick slab and two coincident quads of one material.")
 
@@ -267,9 +262,9 @@ def open_box(name: str, albedo: float, max_bounces: int, env_value: float = 1.0,
                                       roughness=1.0))
     size = (2.0, 2.0, 2.0)
     for axis, side in ((1, -1), (1, 1), (2, -1), (0, -1), (0, 1)):
-        _object(b, f"wall{axis}{side}", pg.box_face(size, axis, side, inward=True), mat)
+        add_object(b, f"wall{axis}{side}", pg.box_face(size, axis, side, inward=True), mat)
     ball = b.add_material(white("ball", 0.0, 0.6))
-    _object(b, "ball", pg.uv_sphere(1.0), ball, translation=(0.0, -0.5, 0.0),
+    add_object(b, "ball", pg.uv_sphere(1.0), ball, translation=(0.0, -0.5, 0.0),
             scale=(0.5, 0.5, 0.5))
     _camera(b, (0.0, 0.0, 2.6), (0.0, 0.0, 0.0), 45.0)
     env = pg.env_uniform(16, 8, (env_value,) * 3)

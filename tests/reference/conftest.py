@@ -1,4 +1,5 @@
-"""Shared setup for the reference tests: Mitsuba's variant is set before any test module runs."""
+"""Shared setup for the reference tests: Mitsuba's variant is set before any test module runs,
+and no test touches the user's reference cache."""
 
 from __future__ import annotations
 
@@ -10,6 +11,5 @@ VARIANT = init_mitsuba()
 
 
 @pytest.fixture(autouse=True)
-def _isolated_cache(tmp_path, monkeypatch):
-    """Never read or write the user's reference cache from a test."""
-    monkeypatch.setenv("VPT_CACHE_DIR", str(tmp_path / "vpt-cache"))
+def _isolated_cache(isolated_reference_cache):
+    """Every test here: see tests.helpers.fixtures.isolated_reference_cache."""

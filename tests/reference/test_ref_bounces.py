@@ -16,11 +16,11 @@ import math
 
 import numpy as np
 import pytest
-import ref_helpers
 
 from reference.ground_truth import render_reference
 from scenes.model import Camera, Material
 from scenes.settings import RenderSettings
+from tests.helpers import reference_scenes
 
 C = 0.5
 TOL = 1e-3
@@ -40,7 +40,7 @@ def renders(tmp_path_factory):
         emissive=(1.0, 1.0, 1.0),
     )
     cam = Camera(to_world=np.eye(4), yfov=math.radians(60))
-    scene = ref_helpers.scene_of([ref_helpers.uv_sphere(inward=True)], [mat], cam)
+    scene = reference_scenes.scene_of([reference_scenes.uv_sphere(inward=True)], [mat], cam)
     cache = tmp_path_factory.mktemp("cache")
     return {
         b: render_reference(
@@ -64,7 +64,8 @@ def test_max_depth_is_bounces_plus_one(renders):
 
     for b, result in renders.items():
         assert result.info["settings"]["max_bounces"] == b
-    scene_dict = export_dict(ref_helpers.furnace_scene(), RenderSettings(4, 4, 1, max_bounces=3))
+    scene_dict = export_dict(reference_scenes.furnace_scene(),
+                             RenderSettings(4, 4, 1, max_bounces=3))
     assert scene_dict["integrator"]["max_depth"] == 4
     assert scene_dict["integrator"]["rr_depth"] > 4
 

@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 import pytest
-import ref_helpers
 
 from reference.ground_truth import render_reference
 from scenes.model import Camera, Material
 from scenes.settings import RenderSettings
+from tests.helpers import reference_scenes
 
 W, H = 48, 32
 COLOUR = (1.0, 0.5, 0.25)
@@ -41,7 +41,7 @@ def coverage(corners_world: np.ndarray, cam: Camera, sub: int = 16) -> np.ndarra
 CAMERAS = {
     "identity": Camera(to_world=np.eye(4), yfov=math.radians(60)),
     "look_at": Camera(
-        to_world=ref_helpers.look_at((3.0, 2.0, 1.0), (0.5, 0.0, -5.0)), yfov=math.radians(45)
+        to_world=reference_scenes.look_at((3.0, 2.0, 1.0), (0.5, 0.0, -5.0)), yfov=math.radians(45)
     ),
 }
 
@@ -49,10 +49,10 @@ CAMERAS = {
 @pytest.mark.parametrize("name", sorted(CAMERAS))
 def test_off_centre_quad_lands_where_projected(name):
     cam = CAMERAS[name]
-    quad = ref_helpers.quad(center=(1.5, 1.0, -5.0), right=(0.5, 0, 0), up=(0, 0.4, 0))
+    quad = reference_scenes.quad(center=(1.5, 1.0, -5.0), right=(0.5, 0, 0), up=(0, 0.4, 0))
     if name == "look_at":  # face the camera so that the front face is seen
-        quad = ref_helpers.quad(center=(1.5, 1.0, -5.0), right=(0.6, 0, 0.3), up=(0, 0.4, 0))
-    scene = ref_helpers.scene_of([quad], [emissive()], cam)
+        quad = reference_scenes.quad(center=(1.5, 1.0, -5.0), right=(0.6, 0, 0.3), up=(0, 0.4, 0))
+    scene = reference_scenes.scene_of([quad], [emissive()], cam)
     result = render_reference(scene, RenderSettings(W, H, spp=64, max_bounces=0), replicates=2)
     cov = coverage(quad.positions.astype(np.float64), cam)
     inside, outside = cov == 1.0, cov == 0.0
@@ -73,8 +73,8 @@ def test_coverage_check_fails_for_a_mirrored_camera():
     """Companion: the same comparison against a camera mirrored left-right (the classic
     diag(-1, 1, -1) omission) must fail."""
     cam = CAMERAS["identity"]
-    quad = ref_helpers.quad(center=(1.5, 1.0, -5.0), right=(0.5, 0, 0), up=(0, 0.4, 0))
-    scene = ref_helpers.scene_of([quad], [emissive()], cam)
+    quad = reference_scenes.quad(center=(1.5, 1.0, -5.0), right=(0.5, 0, 0), up=(0, 0.4, 0))
+    scene = reference_scenes.scene_of([quad], [emissive()], cam)
     result = render_reference(scene, RenderSettings(W, H, spp=16, max_bounces=0), replicates=2)
     mirrored = coverage(quad.positions.astype(np.float64), cam)[:, ::-1]
     assert not np.array_equal(result.mean[mirrored == 1.0][:, 0], np.ones((mirrored == 1.0).sum()))

@@ -6,13 +6,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import ref_helpers
 
 from reference.exporter import export_dict
 from reference.geometry import world_mesh
 from reference.ground_truth import render_reference
 from scenes.model import AlphaMode, Camera, DirectionalLight, EnvMap, Material
 from scenes.settings import RenderSettings
+from tests.helpers import reference_scenes
 
 
 def light(**kw) -> Material:
@@ -26,9 +26,9 @@ def mirror_x() -> np.ndarray:
 
 
 def test_negative_determinant_keeps_front_faces_and_frames():
-    quad = ref_helpers.quad(center=(1, 0, 0), right=(1, 0, 0), up=(0, 1, 0))
+    quad = reference_scenes.quad(center=(1, 0, 0), right=(1, 0, 0), up=(0, 1, 0))
     quad.tangents = np.tile([1.0, 0.0, 0.0, 1.0], (4, 1)).astype(np.float32)
-    scene = ref_helpers.scene_of([quad], [light()], None, transforms=[mirror_x()])
+    scene = reference_scenes.scene_of([quad], [light()], None, transforms=[mirror_x()])
     wm = world_mesh(scene, 0)
     np.testing.assert_allclose(wm.face_normals(), [[0, 0, 1]] * 2, atol=1e-6)  # still +z
     np.testing.assert_allclose(wm.normals, [[0, 0, 1]] * 4, atol=1e-6)
@@ -39,18 +39,19 @@ def test_negative_determinant_keeps_front_faces_and_frames():
 
 
 def test_non_uniform_scale_uses_the_inverse_transpose():
-    quad = ref_helpers.quad(center=(0, 0, 0), right=(1, 0, 0), up=(0, 1, 0))
+    quad = reference_scenes.quad(center=(0, 0, 0), right=(1, 0, 0), up=(0, 1, 0))
     quad.normals = np.tile(np.array([1.0, 0.0, 1.0]) / math.sqrt(2), (4, 1)).astype(np.float32)
-    scene = ref_helpers.scene_of([quad], [light()], None, transforms=[np.diag([2.0, 1, 1, 1])])
+    scene = reference_scenes.scene_of([quad], [light()], None, transforms=[np.diag([2.0, 1, 1, 1])])
     n = world_mesh(scene, 0).normals[0]
     np.testing.assert_allclose(n, np.array([0.5, 0, 1]) / np.linalg.norm([0.5, 0, 1]), atol=1e-6)
 
 
 def _two_quads_scene(transforms, double_sided=False):
     cam = Camera(to_world=np.eye(4), yfov=math.radians(50))
-    left = ref_helpers.quad(center=(-1.2, 0, -4), right=(0.8, 0, 0), up=(0, 0.8, 0))
-    right = ref_helpers.quad(center=(1.2, 0, -4), right=(-0.8, 0, 0), up=(0, 0.8, 0))  # faces -z
-    return ref_helpers.scene_of(
+    left = reference_scenes.quad(center=(-1.2, 0, -4), right=(0.8, 0, 0), up=(0, 0.8, 0))
+    # faces -z
+    right = reference_scenes.quad(center=(1.2, 0, -4), right=(-0.8, 0, 0), up=(0, 0.8, 0))
+    return reference_scenes.scene_of(
         [left, right], [light(double_sided=double_sided)], cam, transforms=transforms
     )
 
@@ -80,8 +81,8 @@ def test_env_orientation_and_scale():
     px = np.zeros((8, 16, 3), dtype=np.float32)
     px[:, 4] = 1.0  # column 4 covers u in [0.25, 0.3125)
     px[:, 3] = 1.0
-    cam = Camera(to_world=ref_helpers.look_at((0, 0, 0), (1, 0, 0)), yfov=math.radians(2))
-    scene = ref_helpers.scene_of([], [], cam, EnvMap(pixels=px, scale=3.0))
+    cam = Camera(to_world=reference_scenes.look_at((0, 0, 0), (1, 0, 0)), yfov=math.radians(2))
+    scene = reference_scenes.scene_of([], [], cam, EnvMap(pixels=px, scale=3.0))
     res = render_reference(scene, RenderSettings(4, 4, spp=16, max_bounces=0), replicates=2)
     np.testing.assert_allclose(res.mean, 3.0, rtol=1e-5)
     scene.env.rotation_y_deg = 90.0  # now -Z is lit... and +X is not
@@ -91,7 +92,7 @@ def test_env_orientation_and_scale():
 
 def test_blend_alpha_lets_light_through_in_expectation():
     cam = Camera(to_world=np.eye(4), yfov=math.radians(30))
-    card = ref_helpers.quad(center=(0, 0, -3), right=(2, 0, 0), up=(0, 2, 0))
+    card = reference_scenes.quad(center=(0, 0, -3), right=(2, 0, 0), up=(0, 2, 0))
     glass = Material(
         name="card",
         base_color=(0.0, 0.0, 0.0, 0.3),
@@ -99,7 +100,7 @@ def test_blend_alpha_lets_light_through_in_expectation():
         roughness=1.0,
         alpha_mode=AlphaMode.BLEND,
     )
-    scene = ref_helpers.scene_of([card], [glass], cam, ref_helpers.uniform_env(1.0))
+    scene = reference_scenes.scene_of([card], [glass], cam, reference_scenes.uniform_env(1.0))
     assert export_dict(scene, RenderSettings(4, 4, 1))["integrator"]["type"] == "volpath"
     res = render_reference(scene, RenderSettings(8, 8, spp=256, max_bounces=0), replicates=4)
     # seen through with probability 1 - alpha, the black card adds nothing at B = 0
@@ -110,7 +111,7 @@ def test_blend_alpha_lets_light_through_in_expectation():
 
 def test_directional_lights_follow_the_seed_rule():
     cam = Camera(to_world=np.eye(4), yfov=math.radians(30))
-    scene = ref_helpers.scene_of([], [], cam, ref_helpers.uniform_env(1.0))
+    scene = reference_scenes.scene_of([], [], cam, reference_scenes.uniform_env(1.0))
     scene.lights = [DirectionalLight(direction=np.array([0, -1.0, 0]), irradiance=(3, 3, 3))]
 
     def names(s: RenderSettings) -> set[str]:
@@ -126,9 +127,10 @@ def test_directional_lights_follow_the_seed_rule():
 
 def test_only_used_materials_and_nonzero_env_are_exported():
     cam = Camera(to_world=np.eye(4), yfov=math.radians(30))
-    quad = ref_helpers.quad(center=(0, 0, -3), right=(1, 0, 0), up=(0, 1, 0))
-    scene = ref_helpers.scene_of(
-        [quad], [Material(name="used"), Material(name="unused")], cam, ref_helpers.uniform_env(0.0)
+    quad = reference_scenes.quad(center=(0, 0, -3), right=(1, 0, 0), up=(0, 1, 0))
+    scene = reference_scenes.scene_of(
+        [quad], [Material(name="used"), Material(name="unused")], cam,
+        reference_scenes.uniform_env(0.0),
     )
     d = export_dict(scene, RenderSettings(4, 4, 1))
     assert "env" not in d
@@ -144,11 +146,11 @@ def test_texture_top_row_is_the_quads_top_edge():
     px = np.kron(colours, np.ones((4, 4, 1), dtype=np.uint8))  # 8x8, 4x4 blocks
     px = np.concatenate([px, np.full((8, 8, 1), 255, np.uint8)], axis=-1)
     cam = Camera(to_world=np.eye(4), yfov=math.radians(30))
-    quad = ref_helpers.quad(center=(0, 0, -4), right=(1, 0, 0), up=(0, 1, 0))
+    quad = reference_scenes.quad(center=(0, 0, -4), right=(1, 0, 0), up=(0, 1, 0))
     mat = Material(
         name="t", base_color=(0, 0, 0, 1), emissive=(1, 1, 1), emissive_texture=TextureRef(0)
     )
-    scene = ref_helpers.scene_of([quad], [mat], cam)
+    scene = reference_scenes.scene_of([quad], [mat], cam)
     scene.textures = [Texture(name="quadrants", pixels=px, srgb=True, wrap_s=33071, wrap_t=33071)]
     res = render_reference(scene, RenderSettings(32, 32, spp=16, max_bounces=0), replicates=2)
     # the quad spans pixels ~[9, 23); sample the middle of each quadrant
@@ -163,14 +165,14 @@ def test_texture_top_row_is_the_quads_top_edge():
 def test_directional_light_irradiance_and_direction():
     """A grey plane lit head-on along -Z by E = 2 seen almost straight on from far away: each
     pixel is E f(v, l) (n.l) with l = +Z, by the contract's formula (B = 1, no env)."""
-    from ref_albedo import brdf
+    from tests.helpers.albedo_quadrature import brdf
 
     cam = Camera(
-        to_world=ref_helpers.look_at((0, 0.05 * 40, 40), (0, 0, 0)), yfov=math.radians(1.0)
+        to_world=reference_scenes.look_at((0, 0.05 * 40, 40), (0, 0, 0)), yfov=math.radians(1.0)
     )
-    quad = ref_helpers.quad(center=(0, 0, 0), right=(5, 0, 0), up=(0, 5, 0))
+    quad = reference_scenes.quad(center=(0, 0, 0), right=(5, 0, 0), up=(0, 5, 0))
     mat = Material(name="grey", base_color=(0.6, 0.6, 0.6, 1), metallic=0.0, roughness=0.7)
-    scene = ref_helpers.scene_of([quad], [mat], cam)
+    scene = reference_scenes.scene_of([quad], [mat], cam)
     scene.lights = [DirectionalLight(direction=np.array([0.0, 0.0, -1.0]), irradiance=(2, 2, 2))]
     res = render_reference(scene, RenderSettings(4, 4, spp=4, max_bounces=1), replicates=2)
     v = np.array([0.0, 0.05, 1.0])
@@ -187,13 +189,13 @@ def test_shadow_rays_see_alpha_through_null_transmission():
     """volpath's shadow rays multiply eval_null_transmission: a black card of alpha a over a
     floor lit from above dims it by exactly (1 - a) for BLEND; MASK is 0 / 1 by the cutoff."""
     # every camera ray goes down to the floor without crossing the card's plane y = 1
-    cam = Camera(to_world=ref_helpers.look_at((0, 0.8, 3), (0, 0, 0)), yfov=math.radians(20))
-    floor = ref_helpers.quad(center=(0, 0, 0), right=(12, 0, 0), up=(0, 0, -12))  # faces +y
-    card = ref_helpers.quad(center=(0, 1, 0), right=(14, 0, 0), up=(0, 0, -14), material=1)
+    cam = Camera(to_world=reference_scenes.look_at((0, 0.8, 3), (0, 0, 0)), yfov=math.radians(20))
+    floor = reference_scenes.quad(center=(0, 0, 0), right=(12, 0, 0), up=(0, 0, -12))  # faces +y
+    card = reference_scenes.quad(center=(0, 1, 0), right=(14, 0, 0), up=(0, 0, -14), material=1)
     sun = [DirectionalLight(direction=np.array([0.0, -1.0, 0.0]), irradiance=(1, 1, 1))]
     settings = RenderSettings(8, 8, spp=16, max_bounces=1)
     grey = Material(name="floor", base_color=(0.5, 0.5, 0.5, 1), metallic=0.0, roughness=0.8)
-    bare = ref_helpers.scene_of([floor], [grey], cam)
+    bare = reference_scenes.scene_of([floor], [grey], cam)
     bare.lights = sun
     unshadowed = render_reference(bare, settings, replicates=2).mean
     assert unshadowed.min() > 0.05
@@ -203,7 +205,7 @@ def test_shadow_rays_see_alpha_through_null_transmission():
         (AlphaMode.MASK, 0.7, 0.0),
     ):
         cover = Material(name="card", base_color=(0, 0, 0, alpha), alpha_mode=mode)
-        scene = ref_helpers.scene_of([floor, card], [grey, cover], cam)
+        scene = reference_scenes.scene_of([floor, card], [grey, cover], cam)
         scene.lights = sun
         shadowed = render_reference(scene, settings, replicates=2).mean
         np.testing.assert_allclose(shadowed, transmitted * unshadowed, rtol=1e-4, atol=1e-7)
@@ -213,17 +215,16 @@ def test_normal_map_tilts_the_shading_normal():
     """A constant tangent-space normal (0, s, s) on a +z quad with T = +x: ns = w B s + N s with
     B = w cross(N, T) = w (+y). Lit along that ns and seen head-on, the pixel is E f (ns.l) by
     the contract's formula; with the bitangent sign flipped the light grazes ns: black."""
-    from ref_albedo import gltf_f
-
     from scenes.model import Texture, TextureRef
+    from tests.helpers.albedo_quadrature import gltf_f
 
     texel = np.array([128, 200, 200], dtype=np.uint8)
     n_ts = 2.0 * texel / 255.0 - 1.0
     n_ts /= np.linalg.norm(n_ts)
     ns = np.array([n_ts[0], n_ts[1], n_ts[2]])  # T = x, B = y, N = z
     px = np.concatenate([np.tile(texel, (2, 2, 1)), np.full((2, 2, 1), 255, np.uint8)], -1)
-    cam = Camera(to_world=ref_helpers.look_at((0, 0, 30), (0, 0, 0)), yfov=math.radians(1.0))
-    quad = ref_helpers.quad(center=(0, 0, 0), right=(2, 0, 0), up=(0, 2, 0))
+    cam = Camera(to_world=reference_scenes.look_at((0, 0, 30), (0, 0, 0)), yfov=math.radians(1.0))
+    quad = reference_scenes.quad(center=(0, 0, 0), right=(2, 0, 0), up=(0, 2, 0))
     mat = Material(
         name="bumpy",
         base_color=(0.6, 0.6, 0.6, 1),
@@ -235,7 +236,7 @@ def test_normal_map_tilts_the_shading_normal():
     expected = 2.0 * gltf_f(np.array([0, 0, 1.0]), to_light, ns, 0.6, 0.0, 0.5) * (ns @ to_light)
     for sign, want in ((1.0, expected), (-1.0, 0.0)):
         quad.tangents = np.tile([1.0, 0.0, 0.0, sign], (4, 1)).astype(np.float32)
-        scene = ref_helpers.scene_of([quad], [mat], cam)
+        scene = reference_scenes.scene_of([quad], [mat], cam)
         scene.textures = [Texture(name="n", pixels=px, srgb=False)]
         scene.lights = [DirectionalLight(direction=-to_light, irradiance=(2, 2, 2))]
         res = render_reference(scene, RenderSettings(4, 4, spp=4, max_bounces=1), replicates=2)

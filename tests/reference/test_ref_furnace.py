@@ -1,31 +1,36 @@
 """White furnace: a white metallic sphere (roughness 0.5) under a uniform unit environment.
 
 Convex, so every pixel on the sphere is the directional albedo E(n.v) of the BRDF, which an
-independent deterministic quadrature of the contract's formula (ref_albedo.py) predicts. E < 1 for a
+independent deterministic quadrature of the contract's formula
+(tests/helpers/albedo_quadrature.py) predicts. E < 1 for a
 metal (GGX single scattering loses energy), so the image must be <= 1 everywhere. (A white
 *dielectric* is not bounded by 1: the compact glTF form reaches ~1.01 at n.v = 0.5.)
+
+Test: oracle.stats.one_sample.compare_to_expectation (the masked region's mean and every pixel,
+each a one-sample t over K = 16 independent replicates), family-wise level 1e-3.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-import ref_helpers
-from ref_albedo import expected_sphere_image, sphere_view_cosines
 
-from oracle.stats.image_compare import compare
+from oracle.stats.one_sample import compare_to_expectation
 from reference.ground_truth import render_reference
 from scenes.settings import RenderSettings
+from tests.helpers import reference_scenes
+from tests.helpers.albedo_quadrature import expected_sphere_image, sphere_view_cosines
 
 W = H = 32
 K = 16
 ROUGHNESS = 0.5
+ALPHA = 1e-3
 
 
 @pytest.fixture(scope="module")
 def furnace(tmp_path_factory):
-    scene = ref_helpers.furnace_scene(metallic=1.0, roughness=ROUGHNESS)
-    scene.meshes[0] = ref_helpers.uv_sphere(n_lon=128, n_lat=64)
+    scene = reference_scenes.furnace_scene(metallic=1.0, roughness=ROUGHNESS)
+    scene.meshes[0] = reference_scenes.uv_sphere(n_lon=128, n_lat=64)
     settings = RenderSettings(W, H, spp=64, max_bounces=3)
     result = render_reference(
         scene, settings, replicates=K, cache_dir=tmp_path_factory.mktemp("cache")
@@ -47,7 +52,7 @@ def test_furnace_never_exceeds_one(furnace):
 def test_furnace_matches_quadrature_of_the_formula(furnace):
     result, cosines, mask = furnace
     expected = expected_sphere_image(cosines, 1.0, 1.0, ROUGHNESS**2)
-    verdict = compare(result.mean, result.variance_of_mean, K, expected[..., None], mask=mask)
+    verdict = compare_to_expectation(result.images, expected[..., None], ALPHA, mask)
     assert mask.sum() > 400
     assert verdict.passed, str(verdict)
 
@@ -56,16 +61,14 @@ def test_furnace_check_rejects_a_wrong_formula(furnace):
     """Companion: alpha = roughness instead of roughness^2 (a classic slip) must be caught."""
     result, cosines, mask = furnace
     wrong = expected_sphere_image(cosines, 1.0, 1.0, ROUGHNESS)
-    assert not compare(result.mean, result.variance_of_mean, K, wrong[..., None], mask=mask).passed
+    assert not compare_to_expectation(result.images, wrong[..., None], ALPHA, mask).passed
     # and a subtler one: 1% too much energy
     right = expected_sphere_image(cosines, 1.0, 1.0, ROUGHNESS**2)
-    assert not compare(
-        result.mean, result.variance_of_mean, K, 1.01 * right[..., None], mask=mask
-    ).passed
+    assert not compare_to_expectation(result.images, 1.01 * right[..., None], ALPHA, mask).passed
 
 
 def test_directional_albedo_quadrature_is_converged():
-    from ref_albedo import directional_albedo
+    from tests.helpers.albedo_quadrature import directional_albedo
 
     for nv in (0.05, 0.5, 1.0):
         a = directional_albedo(nv, 1.0, 1.0, ROUGHNESS**2, n=192)

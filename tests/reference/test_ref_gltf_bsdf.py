@@ -10,13 +10,13 @@ import mitsuba as mi
 import numpy as np
 import pytest
 from mitsuba.chi2 import ChiSquareTest, SphericalDomain
-from ref_albedo import gltf_f
 
 from oracle.stats.corrections import sidak
 from reference import gltf_bsdf
 from reference.bsdf_probe import Probe, bsdf_from, chi2_functions, direction, uniform_samples
 from reference.exporter import _bitmap_texture
 from reference.gltf_bsdf import GltfPbrBSDF
+from tests.helpers.albedo_quadrature import gltf_f
 
 N = 200_000
 CHI2_CASES = [  # (roughness, metallic, incidence theta in degrees)

@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import pytest
-import ref_helpers
 
 from oracle.stats.replicates import replicate_seed
 from reference import ground_truth
@@ -14,6 +13,7 @@ from reference.ground_truth import render_reference
 from scenes.errors import InputError
 from scenes.model import Camera, Material
 from scenes.settings import RenderSettings
+from tests.helpers import reference_scenes
 
 SETTINGS = RenderSettings(8, 8, spp=16, max_bounces=2)
 
@@ -21,12 +21,12 @@ SETTINGS = RenderSettings(8, 8, spp=16, max_bounces=2)
 def lit_scene(tmp_path, content: bytes = b"v1"):
     """A diffuse quad under a uniform env; one 'scene file' whose content the key must cover."""
     cam = Camera(to_world=np.eye(4), yfov=math.radians(40))
-    quad = ref_helpers.quad(center=(0, 0, -3), right=(0.5, 0, 0), up=(0, 0.5, 0))
-    scene = ref_helpers.scene_of(
+    quad = reference_scenes.quad(center=(0, 0, -3), right=(0.5, 0, 0), up=(0, 0.5, 0))
+    scene = reference_scenes.scene_of(
         [quad],
         [Material(name="grey", base_color=(0.5, 0.5, 0.5, 1), metallic=0.0)],
         cam,
-        ref_helpers.uniform_env(1.0),
+        reference_scenes.uniform_env(1.0),
     )
     f = tmp_path / "scene.bin"
     f.write_bytes(content)

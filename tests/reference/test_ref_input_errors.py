@@ -6,20 +6,21 @@ import math
 
 import numpy as np
 import pytest
-import ref_helpers
 
-from reference.exporter import export_dict, export_xml
+from reference.exporter import export_dict
+from reference.xml_export import export_xml
 from scenes.errors import InputError
 from scenes.model import AlphaMode, Camera, EnvMap, Material, Texture, TextureRef
 from scenes.settings import RenderSettings
+from tests.helpers import reference_scenes
 
 S = RenderSettings(4, 4, 1)
 
 
 def base_scene():
     cam = Camera(to_world=np.eye(4), yfov=math.radians(40))
-    quad = ref_helpers.quad(center=(0, 0, -3), right=(1, 0, 0), up=(0, 1, 0))
-    return ref_helpers.scene_of([quad], [Material(name="m")], cam)
+    quad = reference_scenes.quad(center=(0, 0, -3), right=(1, 0, 0), up=(0, 1, 0))
+    return reference_scenes.scene_of([quad], [Material(name="m")], cam)
 
 
 def tex(**kw) -> Texture:

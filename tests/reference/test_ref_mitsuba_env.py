@@ -5,13 +5,11 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
 from reference.mitsuba_env import LIBLLVM_19
-
-REPO = Path(__file__).resolve().parents[2]
+from tests.helpers.paths import REPO
 
 
 def run(code: str, env_drop: tuple[str, ...] = ()) -> subprocess.CompletedProcess:

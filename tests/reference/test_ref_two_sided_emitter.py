@@ -12,13 +12,11 @@ old behaviour).
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import drjit as dr
 import mitsuba as mi
 import numpy as np
 import pytest
-import ref_helpers
 
 from oracle.stats.image_test import compare_images
 from oracle.verdicts.validate import (
@@ -32,9 +30,11 @@ from reference import exporter
 from reference.ground_truth import render_reference
 from scenes.model import AlphaMode, Camera, Material, Texture, TextureRef
 from scenes.settings import RenderSettings
+from tests.helpers import reference_scenes
+from tests.helpers.paths import SCENES
 
 RADIANCE = (2.0, 1.0, 0.5)
-SCENE = Path(__file__).resolve().parents[2] / "scenes" / "emitter_sides.json"
+SCENE = SCENES / "emitter_sides.json"
 ALPHA = 1e-3
 
 
@@ -46,9 +46,9 @@ def _emitter(double_sided: bool) -> Material:
 def _panel_scene(double_sided: bool, facing_camera: bool):
     """A 2 x 2 emissive quad at z = -3 filling a 30 deg view, front or back towards the camera."""
     right = (1.0, 0.0, 0.0) if facing_camera else (-1.0, 0.0, 0.0)
-    panel = ref_helpers.quad((0.0, 0.0, -3.0), right, (0.0, 1.0, 0.0))
+    panel = reference_scenes.quad((0.0, 0.0, -3.0), right, (0.0, 1.0, 0.0))
     cam = Camera(to_world=np.eye(4), yfov=math.radians(30.0))
-    return ref_helpers.scene_of([panel], [_emitter(double_sided)], cam)
+    return reference_scenes.scene_of([panel], [_emitter(double_sided)], cam)
 
 
 @pytest.mark.parametrize("double_sided,facing_camera,expected", [
@@ -132,17 +132,17 @@ def _floor_scene(double_sided: bool, towards: bool, half: float, height: float,
                  alpha_mode: AlphaMode, textured: bool):
     """A diffuse floor under a horizontal emissive quad, front face down (towards) or up."""
     up = (0.0, 0.0, half) if towards else (0.0, 0.0, -half)  # front = cross(right, up)
-    light = ref_helpers.quad((0.0, height, 0.0), (half, 0.0, 0.0), up, material=0)
-    floor = ref_helpers.quad((0.0, 0.0, 0.0), (4.0, 0.0, 0.0), (0.0, 0.0, -4.0), material=1)
+    light = reference_scenes.quad((0.0, height, 0.0), (half, 0.0, 0.0), up, material=0)
+    floor = reference_scenes.quad((0.0, 0.0, 0.0), (4.0, 0.0, 0.0), (0.0, 0.0, -4.0), material=1)
     emitter = _emitter(double_sided)
     if textured:
         emitter.emissive_texture = TextureRef(0)
     floor_mat = Material(name="floor", base_color=(0.8, 0.8, 0.8, 1.0), metallic=0.0,
                          roughness=1.0, alpha_mode=alpha_mode)
     # The camera stays below the light's plane, so it sees the light's lower face or none.
-    cam = Camera(to_world=ref_helpers.look_at((0.0, min(0.8, 0.5 * height), 3.0), (0, 0, 0)),
+    cam = Camera(to_world=reference_scenes.look_at((0.0, min(0.8, 0.5 * height), 3.0), (0, 0, 0)),
                  yfov=math.radians(40.0))
-    scene = ref_helpers.scene_of([light, floor], [emitter, floor_mat], cam)
+    scene = reference_scenes.scene_of([light, floor], [emitter, floor_mat], cam)
     scene.textures = [_stripes()] if textured else []
     return scene
 

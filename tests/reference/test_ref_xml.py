@@ -8,10 +8,10 @@ its filtering, textured and constant emission (with sRGB decoding), one-sided em
 mirrored instances, and constant BLEND / MASK alpha (null interactions). The XML is also
 rendered at max_bounces = 2 with every stock approximation in play, as a smoke test.
 
-Test: per-pixel two-sample t and per-channel aggregate (oracle.stats.image_compare.compare),
-family-wise level
-1e-3, on K = 16 replicate means per side; its companion feeds a dict rendered with the env
-rotated by 5 degrees and asserts the same check fails.
+Test: `vpt validate`'s image test (oracle.stats.image_test.compare_images: Welch tests of the
+image mean, 16x16 tiles and pixels, each a statistic of independent replicates), family-wise level
+1e-3, on K = 16 replicates per side; its companion feeds a dict rendered with the env rotated by
+5 degrees and asserts the same check fails.
 """
 
 from __future__ import annotations
@@ -23,18 +23,19 @@ import textwrap
 
 import numpy as np
 import pytest
-import ref_helpers
 
-from oracle.stats.image_compare import compare
-from reference.exporter import export_xml
+from oracle.stats.image_test import compare_images
 from reference.ground_truth import render_reference
 from reference.mitsuba_env import init_mitsuba
+from reference.xml_export import export_xml
 from scenes.model import AlphaMode, Camera, EnvMap, Material, Texture, TextureRef
 from scenes.settings import RenderSettings
+from tests.helpers import reference_scenes
 
 W, H = 48, 32
 K = 16
 SPP = 32
+ALPHA = 1e-3
 
 STOCK_RENDER = textwrap.dedent(
     """
@@ -79,7 +80,7 @@ def exact_subset_scene(env_rotation: float = 30.0):
         Material(name="mask_off", base_color=(1.0, 1.0, 1.0, 0.3), alpha_mode=AlphaMode.MASK),
         Material(name="opaque", base_color=(0.8, 0.8, 0.8, 1.0), metallic=0.0),
     ]
-    q = ref_helpers.quad
+    q = reference_scenes.quad
     meshes = [
         q((-1.4, 0.6, -5), (0.6, 0, 0), (0, 0.6, 0), material=0),
         q((1.4, 0.6, -5), (0.5, 0, 0), (0, 0.5, 0), material=1),  # mirrored to the left below
@@ -92,9 +93,9 @@ def exact_subset_scene(env_rotation: float = 30.0):
     transforms[1] = np.diag([-1.0, 1.0, 1.0, 1.0]) @ np.eye(4)
     transforms[1][1, 3] = -1.3  # mirrored (det < 0) and moved down
     cam = Camera(
-        to_world=ref_helpers.look_at((0.3, 0.2, 1.0), (0.0, 0.0, -5.0)), yfov=math.radians(55)
+        to_world=reference_scenes.look_at((0.3, 0.2, 1.0), (0.0, 0.0, -5.0)), yfov=math.radians(55)
     )
-    scene = ref_helpers.scene_of(
+    scene = reference_scenes.scene_of(
         meshes,
         materials,
         cam,
@@ -120,10 +121,6 @@ def renders(tmp_path_factory):
     return xml, stock, plugin, rotated
 
 
-def stock_stats(stock: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return stock.mean(axis=0), stock.var(axis=0, ddof=1) / len(stock)
-
-
 def test_xml_uses_only_stock_plugins(renders):
     xml = renders[0]
     text = xml.read_text()
@@ -134,16 +131,14 @@ def test_xml_uses_only_stock_plugins(renders):
 
 def test_xml_matches_dict_where_materials_coincide(renders):
     _, stock, plugin, _ = renders
-    mean, var = stock_stats(stock)
-    verdict = compare(mean, var, K, plugin.mean, plugin.variance_of_mean, K)
-    assert verdict.passed, str(verdict)
+    verdict = compare_images(stock, plugin.images, ALPHA)
+    assert verdict.passed, verdict.summary()
     assert np.count_nonzero(plugin.mean.max(-1) > 0) > W * H // 2
 
 
 def test_xml_comparison_rejects_a_rotated_env(renders):
     _, stock, _, rotated = renders
-    mean, var = stock_stats(stock)
-    assert not compare(mean, var, K, rotated.mean, rotated.variance_of_mean, K).passed
+    assert not compare_images(stock, rotated.images, ALPHA).passed
 
 
 def test_xml_with_every_approximation_renders(tmp_path):

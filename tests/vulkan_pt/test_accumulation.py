@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 
 from scenes.model import Camera
-from tests.vulkan_pt.conftest import small_settings
+from tests.helpers.vulkan import small_settings
 from vulkan_pt.renderer import PassOptions, Renderer
 from vulkan_pt.shader_compiler import DEFAULT_SHADER_DIR
 

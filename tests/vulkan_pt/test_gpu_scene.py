@@ -9,7 +9,7 @@ import gc
 import numpy as np
 import pytest
 
-from tests.vulkan_pt.conftest import small_settings
+from tests.helpers.vulkan import small_settings
 from vulkan_pt import gpu_scene
 from vulkan_pt.renderer import Renderer
 

@@ -7,7 +7,7 @@ import shutil
 
 import numpy as np
 
-from tests.vulkan_pt.conftest import small_settings
+from tests.helpers.vulkan import small_settings
 from vulkan_pt.renderer import PassOptions, Renderer
 from vulkan_pt.shader_compiler import DEFAULT_SHADER_DIR
 
@@ -53,3 +53,22 @@ def test_clean_shaders_count_nothing(vk_context, cornell):
     )
     stats = r.render(4)
     assert stats.nan_samples == stats.inf_samples == stats.negative_samples == 0
+
+
+def test_replicates_carry_the_counts_as_typed_fields(tmp_path, vk_context, cornell):
+    """ReplicateResult.invalid_samples sums the shader's counts over the replicates (the mutant
+    above, 2 replicates of 4 spp), and a summary's JSON reads back into the same type."""
+    from oracle.stats.replicates import InvalidSamples, ReplicateResult
+    from vulkan_pt.replicates import render_replicates
+
+    scene, manifest = cornell
+    injected = "  if (depth == 0u && gl_LaunchIDEXT.x == 3u) path.radiance = vec3(0.0) / 0.0;\n"
+    opts = PassOptions(shader_dir=mutant_dir(tmp_path, injected), max_clamp=0.0)
+    res = render_replicates(scene, small_settings(manifest, 16, 16, spp=4), 2, opts,
+                            context=vk_context)
+    assert res.invalid_samples == InvalidSamples(nan=2 * 4 * 16, inf=0, negative=0)
+    summary = res.summary()
+    assert summary["invalid_samples"] == {"nan": 128, "inf": 0, "negative": 0}
+    back = ReplicateResult(mean=res.mean, variance_of_mean=res.variance_of_mean,
+                           **{k: v for k, v in summary.items() if k != "replicates"})
+    assert back.invalid_samples == res.invalid_samples

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from tests.vulkan_pt.conftest import small_settings
+from tests.helpers.vulkan import small_settings
 from vulkan_pt.renderer import PassOptions, Renderer, open_context, pipeline_cache_file
 
 

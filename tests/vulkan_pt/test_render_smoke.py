@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tests.vulkan_pt.conftest import small_settings
+from tests.helpers.vulkan import small_settings
 from vulkan_pt.renderer import PassOptions, Renderer
 
 
@@ -27,7 +27,7 @@ def test_smoke_render_is_finite_nonnegative_and_not_constant(vk_context, default
 def test_validation_layer_reports_no_errors():
     """One full render under VK_LAYER_KHRONOS_validation: its messenger counts zero errors."""
     from scenes import load_scene
-    from tests.vulkan_pt.conftest import SCENES
+    from tests.helpers.paths import SCENES
     from vulkan_pt import _core
 
     ctx = _core.Context("lavapipe", True)

@@ -3,16 +3,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 from scenes import load_scene
-from tests.vulkan_pt.conftest import small_settings
+from tests.helpers.paths import SCENES
+from tests.helpers.vulkan import small_settings
 from vulkan_pt.renderer import PassOptions, Renderer
 from vulkan_pt.specialization import specialization
-
-SCENES = Path(__file__).resolve().parents[2] / "scenes"
 
 
 @pytest.mark.parametrize("path", sorted(SCENES.glob("*.json")), ids=lambda p: p.stem)

@@ -4,8 +4,6 @@ p = 4e-5 against Mitsuba) and the same check passes with the host decode."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -16,9 +14,8 @@ from oracle.verdicts.validate import (
     scene_alpha,
     validate_scene,
 )
+from tests.helpers.paths import SCENES
 from vulkan_pt import gpu_scene
-
-SCENES = Path(__file__).resolve().parents[2] / "scenes"
 
 
 def test_decode_is_the_exact_srgb_eotf():

@@ -20,9 +20,12 @@ namespace vpt {
 enum class SamplerKind : uint32_t { Sobol = 0, Pcg = 1 };
 
 struct PassSettings {
-  uint32_t width = 256;
-  uint32_t height = 256;
-  uint32_t max_bounces = 8;
+  // No defaults for the image size and the path length: the host sets every field from
+  // RenderSettings (scenes/settings.py holds the defaults, DEFAULT_MAX_BOUNCES among them);
+  // set_settings refuses a size left at 0.
+  uint32_t width = 0;
+  uint32_t height = 0;
+  uint32_t max_bounces = 0;
   float max_clamp = 10.0f;  // 0 disables the firefly clamp
   bool env_sampling = true;
   bool directional_lights = false;  // resolved by the caller (seed: off while env sampling is on)

@@ -9,6 +9,7 @@ Each entry is a unique text replacement, as in :mod:`vulkan_pt.harness.mutations
 
 from __future__ import annotations
 
+from vulkan_pt.harness.image_mutations_lights import LIGHT_MUTATIONS
 from vulkan_pt.harness.mutations import Mutation
 
 RGEN = "reference_view.rgen"
@@ -193,4 +194,5 @@ IMAGE_MUTATIONS: tuple[Mutation, ...] = (
        "VPT_CONST uint ALPHA_MODE_MASK = 2u;",
        "the shaders' alpha-mode constants disagree with the host's: MASK is treated as BLEND",
        "alpha"),
+    *LIGHT_MUTATIONS,  # the light loop's and the shadow ray's length (their own module)
 )

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
 import shutil
 import struct
 from dataclasses import dataclass
@@ -28,8 +27,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from scenes.errors import InputError
-from vulkan_pt.shader_compiler import DEFAULT_SHADER_DIR, cache_dir, compile_glsl
+from vpt_common.atomic_write import atomic_file
+from vulkan_pt.shader_compiler import (
+    DEFAULT_SHADER_DIR,
+    cache_dir,
+    check_shader_dir,
+    compile_glsl,
+)
 
 KERNEL_DIR = Path(__file__).resolve().parent / "glsl"
 LOCAL_SIZE = 64
@@ -44,8 +48,7 @@ def stage_dir(shader_dir: Path | None = None) -> Path:
     SPIR-V cache root at a name derived from the shader directory's path, so that the same
     directory stages to the same place (and hits the SPIR-V cache) run after run."""
     src = Path(shader_dir if shader_dir is not None else DEFAULT_SHADER_DIR).resolve()
-    if not (src / "include").is_dir():
-        raise InputError(src, "shader directory has no include/ directory")
+    check_shader_dir(src)
     key = hashlib.sha256(str(src).encode()).hexdigest()[:16]
     dest = cache_dir().parent / "kernel-stage" / key
     if dest not in _staged:
@@ -55,10 +58,10 @@ def stage_dir(shader_dir: Path | None = None) -> Path:
                 shutil.copyfile(f, dest / f.name)
         link = dest / "include"
         if not (link.is_symlink() and link.resolve() == src / "include"):
-            tmp = dest / f"include.{os.getpid()}"
-            tmp.unlink(missing_ok=True)
-            tmp.symlink_to(src / "include", target_is_directory=True)
-            tmp.replace(link)  # atomic: a concurrent process sees the old or the new link
+            # atomic: a concurrent process sees the old or the new link
+            with atomic_file(link) as tmp:
+                tmp.unlink(missing_ok=True)
+                tmp.symlink_to(src / "include", target_is_directory=True)
         _staged.add(dest)
     return dest
 

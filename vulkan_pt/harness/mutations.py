@@ -3,7 +3,7 @@
 A mutation is an exact, unique text replacement in one file of a copy of the shader directory.
 When the shaders change so that a ``find`` text no longer occurs exactly once, applying the
 mutation raises :class:`MutationError`: the catalogue fails loudly instead of quietly testing an
-unmutated shader. ``caught_by`` names the tests (ids of ``tests/vulkan_pt/shader_stats``) that
+unmutated shader. ``caught_by`` names the shader checks (oracle/shader_checks/registry.py) that
 must reject it; the image-level battery adds its own entries and ids. Keep this data, not code.
 """
 
@@ -204,9 +204,9 @@ MUTATIONS: tuple[Mutation, ...] = (
 BY_NAME = {m.name: m for m in MUTATIONS}
 
 
-def caught_by(test: str) -> list[Mutation]:
-    """The mutations ``test`` must reject."""
-    return [m for m in MUTATIONS if test in m.caught_by]
+def caught_by(check: str) -> list[Mutation]:
+    """The mutations ``check`` must reject."""
+    return [m for m in MUTATIONS if check in m.caught_by]
 
 
 def apply(mutation: Mutation, shader_dir: Path) -> None:

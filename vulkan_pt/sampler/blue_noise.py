@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from vpt_common.atomic_write import atomic_file
+
 # Bump when the algorithm or its parameters change so stale caches are not reused.
 BLUE_NOISE_VERSION = 1
 SIGMA = 1.5
@@ -141,11 +143,9 @@ def blue_noise_texture(size: int = 128, seed: int = 0, use_cache: bool = True) -
             pass  # corrupt or truncated cache: regenerate below
     tex = generate_blue_noise(size, seed)
     if use_cache:
-        path.parent.mkdir(parents=True, exist_ok=True)
         # Write-then-rename so concurrent processes never read a half-written file.
-        tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npy")
-        np.save(tmp, tex)
-        os.replace(tmp, path)
+        with atomic_file(path) as tmp, open(tmp, "wb") as f:
+            np.save(f, tex)  # a file object: np.save would append .npy to a name
     return tex
 
 
