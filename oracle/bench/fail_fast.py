@@ -3,8 +3,11 @@ catalogue (image-level entries, vulkan_pt/harness/image_mutations.py, and shader
 vulkan_pt/harness/mutations.py): each entry applied to a copy of the shaders and the command
 run as a user runs it, in a process of its own (imports, device, shader compilation and
 pipeline creation included), with the Mitsuba references of the default cache (warm it with one
-`vpt validate` first). Prints a row per entry and the median; ``--json`` keeps every figure with
-the machine's load average beside them (a shared machine inflates every time).
+`vpt validate` first). By default every run starts as a user's new shader directory does: no
+compiled SPIR-V, pipeline or kernel of an earlier run (a cache folder of its own holding only the
+references and the blue-noise table, and Mesa's shader cache off); ``--warm-shaders`` keeps
+them. Prints a row per entry and the median; ``--json`` keeps every figure with the machine's
+load average beside them (a shared machine inflates every time).
 
     python -m oracle.bench.fail_fast --json docs/figures/fail_fast.json
     python -m oracle.bench.fail_fast --every 4 --json out/sample.json   # a deterministic sample
@@ -26,6 +29,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from reference.ground_truth import default_cache_dir
 from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
 from vulkan_pt.harness.mutations import MUTATIONS, Mutation, mutated_shader_dir
 
@@ -60,18 +64,31 @@ def _stopped_at(report: dict[str, Any]) -> tuple[str | None, int]:
     return (failed[0] if failed else None), len(scenes) + len(checks) + len(stress)
 
 
+def cold_environment(cache: Path) -> dict[str, str]:
+    """The environment of a first run on a new shader directory: the default cache's references
+    and blue-noise tables linked into ``cache`` (they do not depend on the shaders), nothing
+    compiled (SPIR-V, pipelines, test kernels), and Mesa's on-disk shader cache disabled."""
+    default = default_cache_dir().parent
+    cache.mkdir(parents=True, exist_ok=True)
+    for kept in [default / "reference", *default.glob("blue_noise_*.npy")]:
+        if kept.exists():
+            (cache / kept.name).symlink_to(kept)
+    return {**os.environ, "VPT_CACHE_DIR": str(cache), "MESA_SHADER_CACHE_DISABLE": "true"}
+
+
 def time_entry(level: str, m: Mutation, fail_fast: bool = True, timeout: float = 3600.0,
-               extra: list[str] | None = None) -> FailFastTime:
+               extra: list[str] | None = None, cold: bool = True) -> FailFastTime:
     """One entry: `vpt validate --shader-dir MUTANT [--fail-fast] --json` in a new process."""
     with mutated_shader_dir(m) as shaders, tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "v.json"
         cmd = [sys.executable, "-m", "oracle.cli.main", "validate", "--shader-dir", str(shaders),
                "--json", str(out), *(["--fail-fast"] if fail_fast else []), *(extra or [])]
+        env = cold_environment(Path(tmp) / "cache") if cold else None
         load = os.getloadavg()[0]
         t0 = time.perf_counter()
         try:
             proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
-                                  check=False)
+                                  check=False, env=env)
             code, note = proc.returncode, proc.stderr.strip().splitlines()[-1:] or [""]
         except subprocess.TimeoutExpired:
             code, note = -1, [f"still running after {timeout:g} s"]
@@ -100,6 +117,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="also time each entry without --fail-fast (the whole corpus, battery "
                         "and stress cases: minutes per entry)")
     p.add_argument("--timeout", type=float, default=3600.0, help="seconds per run")
+    p.add_argument("--warm-shaders", action="store_true",
+                   help="keep compiled SPIR-V, pipelines and Mesa's shader cache between runs "
+                        "(default: each run compiles its shader directory as a first run does)")
     p.add_argument("--json", type=Path, help="write every row and the summary")
     args = p.parse_args(argv)
     entries = catalogue()
@@ -114,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[FailFastTime] = []
     for level, m in tqdm(chosen, desc="catalogue", file=sys.stderr):
         for ff in (True, False) if args.without else (True,):
-            r = time_entry(level, m, ff, args.timeout)
+            r = time_entry(level, m, ff, args.timeout, cold=not args.warm_shaders)
             rows.append(r)
             mode = "fail-fast" if ff else "full"
             print(f"{r.name:40s} {level:6s} {mode:9s} exit {r.exit_code:2d} {r.seconds:7.1f} s"
@@ -129,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({
             "command": "python -m oracle.bench.fail_fast " + " ".join(argv or sys.argv[1:]),
-            "cores": os.cpu_count(), "summary": s,
+            "cores": os.cpu_count(), "cold_shaders": not args.warm_shaders, "summary": s,
             "summary_without": summary([r for r in rows if not r.fail_fast]) if args.without
             else None, "not_run": not_run, "rows": [asdict(r) for r in rows]}, indent=1) + "\n")
     return 0 if s["exit_1"] == s["entries"] else 1
