@@ -50,6 +50,10 @@ class PassOptions:
     # Write the aux albedo / normal images (OIDN's guides, the EXR's extra layers); off, the
     # raygen skips their loads and stores (WRITE_AUX). Radiance is the same either way.
     aux: bool = True
+    # Frames one ray-generation launch renders, 1.._core.MAX_SAMPLES_PER_LAUNCH; None: the
+    # device's default (_core.default_samples_per_launch: 1 on lavapipe, on a GPU enough that a
+    # launch traces >= 2^20 paths). Images are bit-identical for any value; alpha scenes keep 1.
+    samples_per_launch: int | None = None
 
 
 @dataclass
@@ -126,6 +130,15 @@ def open_context(device: str = "lavapipe", validation: bool = False,
     return ctx
 
 
+def check_samples_per_launch(k: int | None, maximum: int) -> None:
+    """ValueError unless ``k`` is None (the device's default) or an int in 1..maximum."""
+    if k is None:
+        return
+    if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= maximum:
+        raise ValueError(f"samples_per_launch must be an int within 1..{maximum} or None, "
+                         f"got {k!r}")
+
+
 @dataclass
 class Renderer:
     scene: Scene
@@ -143,6 +156,7 @@ class Renderer:
         if self.scene.camera is None:
             raise ValueError("the scene has no camera")
         core = _core()
+        check_samples_per_launch(self.options.samples_per_launch, core.MAX_SAMPLES_PER_LAUNCH)
         if self.context is None:
             self.context = open_context(self.options.device, self.options.validation)
         t0 = time.perf_counter()
@@ -221,6 +235,8 @@ class Renderer:
         ps.accumulate = self.options.accumulate
         ps.aux = self.options.aux
         self._pass.settings = ps
+        check_samples_per_launch(self.options.samples_per_launch, core.MAX_SAMPLES_PER_LAUNCH)
+        self._pass.samples_per_launch = self.options.samples_per_launch
         lights = gpu_scene.pack_lights(self.scene) if self.directional_lights else np.zeros(0)
         self._pass.set_lights(np.ascontiguousarray(lights, dtype=np.float32))
         env = self.scene.env
@@ -270,6 +286,11 @@ class Renderer:
         self._pass.frame_seed = int(value)
 
     @property
+    def samples_per_launch(self) -> int:
+        """Frames per ray-generation launch that render() uses (the option resolved)."""
+        return int(self._pass.effective_samples_per_launch)
+
+    @property
     def pipeline_seconds(self) -> float:
         """Ray-tracing pipeline creation, summed over the specialisation variants built so far."""
         return float(self._pass.pipeline_seconds)
@@ -313,6 +334,7 @@ class Renderer:
             "recursion_depth": p.recursion_depth,
             "device_max_recursion_depth": self.context.max_recursion_depth,
             "features": {k: bool(v) for k, v in p.features().items()},
+            "samples_per_launch": self.samples_per_launch,
             "shader_dir": str(self.shaders.directory),
         }
 

@@ -35,7 +35,7 @@ std::map<std::string, StructLayout> device_layouts() {
         {VPT_FIELD(PushConstants, sample_count), VPT_FIELD(PushConstants, frame_seed),
          VPT_FIELD(PushConstants, seed_key), VPT_FIELD(PushConstants, max_bounces),
          VPT_FIELD(PushConstants, max_clamp), VPT_FIELD(PushConstants, flags),
-         VPT_FIELD(PushConstants, pad0), VPT_FIELD(PushConstants, pad1)}}},
+         VPT_FIELD(PushConstants, samples_per_launch), VPT_FIELD(PushConstants, pad1)}}},
       {"Globals",
        {sizeof(d::Globals),
         {VPT_FIELD(Globals, camera_to_world), VPT_FIELD(Globals, inv_proj),

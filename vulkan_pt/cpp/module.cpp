@@ -4,6 +4,7 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
 #include <nanobind/stl/map.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/shared_ptr.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
@@ -234,6 +235,11 @@ NB_MODULE(_core, m) {
                    &vpt::ReferenceViewPass::set_sample_count)
       .def_prop_rw("frame_seed", &vpt::ReferenceViewPass::frame_seed,
                    &vpt::ReferenceViewPass::set_frame_seed)
+      .def_prop_rw("samples_per_launch", &vpt::ReferenceViewPass::samples_per_launch_setting,
+                   &vpt::ReferenceViewPass::set_samples_per_launch,
+                   "Frames per ray-generation launch; None: the device's default")
+      .def_prop_ro("effective_samples_per_launch", &vpt::ReferenceViewPass::samples_per_launch,
+                   "What render() uses with the current settings and scene")
       .def("read_accumulation", image_reader(&vpt::ReferenceViewPass::read_accumulation))
       .def("read_albedo", image_reader(&vpt::ReferenceViewPass::read_albedo))
       .def("read_normal", image_reader(&vpt::ReferenceViewPass::read_normal))
@@ -273,6 +279,9 @@ NB_MODULE(_core, m) {
         return out;
       },
       "Sizes and field offsets of the host/device structs (shaders/include/host_device.h)");
+  m.attr("MAX_SAMPLES_PER_LAUNCH") = vpt::kMaxSamplesPerLaunch;
+  m.def("default_samples_per_launch", &vpt::default_samples_per_launch, "cpu_device"_a,
+        "width"_a, "height"_a, "Frames per launch when PassOptions leaves it to the device");
   m.def("constants", &vpt::device_constants, "The constants of shaders/include/host_device.h");
 
   m.def(

@@ -1,5 +1,6 @@
 #include "reference_view_pass.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -39,6 +40,15 @@ void shader_barrier(VkCommandBuffer cmd) {
 }
 
 }  // namespace
+
+uint32_t default_samples_per_launch(bool cpu_device, uint32_t width, uint32_t height) {
+  constexpr uint64_t kMinPathsPerLaunch = uint64_t(1) << 20;
+  constexpr uint64_t kMaxDefault = 256;
+  if (cpu_device) return 1;
+  const uint64_t pixels = std::max<uint64_t>(1, uint64_t(width) * height);
+  return static_cast<uint32_t>(
+      std::clamp<uint64_t>((kMinPathsPerLaunch + pixels - 1) / pixels, 1, kMaxDefault));
+}
 
 bool PassSettings::operator==(const PassSettings& o) const {
   return width == o.width && height == o.height && max_bounces == o.max_bounces &&
@@ -158,6 +168,24 @@ void ReferenceViewPass::set_settings(const PassSettings& s) {
   next_.settings = s;
 }
 
+void ReferenceViewPass::set_samples_per_launch(std::optional<uint32_t> k) {
+  if (k && (*k == 0 || *k > kMaxSamplesPerLaunch)) {
+    throw std::invalid_argument("samples_per_launch must be within 1.." +
+                                std::to_string(kMaxSamplesPerLaunch) + ", got " +
+                                std::to_string(*k));
+  }
+  samples_per_launch_ = k;
+}
+
+uint32_t ReferenceViewPass::samples_per_launch() const {
+  // The any-hit's alpha coin hashes pc.frame_seed and has no payload to learn the launch's
+  // sample from (shadow rays carry another payload): alpha scenes keep one sample per launch.
+  if (scene_->has_alpha()) return 1;
+  if (samples_per_launch_) return *samples_per_launch_;
+  const auto& s = next_.settings;
+  return default_samples_per_launch(ctx_->is_cpu(), s.width, s.height);
+}
+
 void ReferenceViewPass::set_sample_count(uint32_t n) {
   sample_count_ = n;
   force_reset_ = false;
@@ -236,8 +264,8 @@ void ReferenceViewPass::write_globals() {
   globals_.upload(&g, sizeof(g));
 }
 
-void ReferenceViewPass::record_frame(VkCommandBuffer cmd, uint32_t sample_count,
-                                     uint32_t frame_seed) {
+void ReferenceViewPass::record_launch(VkCommandBuffer cmd, uint32_t sample_count,
+                                      uint32_t frame_seed, uint32_t samples) {
   const auto& s = next_.settings;
   device::PushConstants pc{};
   pc.sample_count = sample_count;
@@ -247,6 +275,7 @@ void ReferenceViewPass::record_frame(VkCommandBuffer cmd, uint32_t sample_count,
   pc.max_clamp = s.max_clamp;
   pc.flags = (s.accumulate ? 0u : device::PASS_FLAG_PER_FRAME) |
              (s.nee_only ? device::PASS_FLAG_NEE_ONLY : 0u);
+  pc.samples_per_launch = samples;
   vkCmdPushConstants(cmd, layout_.handle(), kRtStages, 0, sizeof(pc), &pc);
   rhi::DescriptorWriter w3;
   w3.storage_image(0, accumulation_->view())
@@ -277,13 +306,18 @@ RenderStats ReferenceViewPass::render(uint32_t frames) {
   stats_.upload(&zero, sizeof(zero));
   const uint32_t first_sample = sample_count_;
   const uint32_t first_seed = frame_seed_;
+  const uint32_t per_launch = samples_per_launch();
   auto t0 = std::chrono::steady_clock::now();
   ctx_->submit_and_wait([&](VkCommandBuffer cmd) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_.handle());
     VkDescriptorSet sets[3] = {pool_->sets()[0], pool_->sets()[1], pool_->sets()[2]};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, layout_.handle(), 0, 3,
                             sets, 0, nullptr);
-    for (uint32_t f = 0; f < frames; ++f) record_frame(cmd, first_sample + f, first_seed + f);
+    for (uint32_t f = 0; f < frames;) {
+      const uint32_t k = std::min(per_launch, frames - f);
+      record_launch(cmd, first_sample + f, first_seed + f, k);
+      f += k;
+    }
   });
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   device::Stats got{};

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,16 @@ struct SamplerTables {
   std::vector<uint32_t> blue_noise;  // 128 x 128 rotation offsets
 };
 
+// The most samples one ray-generation launch may render: beyond it a launch only grows longer
+// (a display's watchdog may kill it) and no fixed cost is left to amortise.
+constexpr uint32_t kMaxSamplesPerLaunch = 1024;
+
+// Frames per launch when the caller leaves it open: 1 on a CPU device (lavapipe: a launch's
+// fixed cost is small next to its paths, and the launches stay as they were); on a GPU, enough
+// that a launch traces >= 2^20 paths, ceil(2^20 / pixels) capped at 256, which amortises the
+// ~0.26 ms fixed cost of a launch and its barrier (docs/performance.md).
+uint32_t default_samples_per_launch(bool cpu_device, uint32_t width, uint32_t height);
+
 class ReferenceViewPass {
  public:
   // The scene must be built; the pass keeps it alive.
@@ -90,7 +101,15 @@ class ReferenceViewPass {
   const PassSettings& settings() const { return next_.settings; }
 
   // Renders `frames` frames of one sample per pixel each; returns what these frames did.
+  // Launches of samples_per_launch() frames each, the last one the remainder.
   RenderStats render(uint32_t frames);
+  // Samples (frames) per ray-generation launch, 1..kMaxSamplesPerLaunch; nullopt: the device's
+  // default (default_samples_per_launch). The image is the same for any value (the raygen
+  // gives each sample the random numbers of its own frame), so a change does not reset.
+  void set_samples_per_launch(std::optional<uint32_t> k);
+  std::optional<uint32_t> samples_per_launch_setting() const { return samples_per_launch_; }
+  // What render() uses with the current settings and scene.
+  uint32_t samples_per_launch() const;
   void reset() { force_reset_ = true; }
   uint32_t sample_count() const { return sample_count_; }
   uint32_t frame_seed() const { return frame_seed_; }
@@ -119,7 +138,8 @@ class ReferenceViewPass {
   void ensure_targets();
   void ensure_pipeline();
   void write_globals();
-  void record_frame(VkCommandBuffer cmd, uint32_t sample_count, uint32_t frame_seed);
+  void record_launch(VkCommandBuffer cmd, uint32_t sample_count, uint32_t frame_seed,
+                     uint32_t samples);
   std::vector<float> read_image(const std::unique_ptr<rhi::Image>& img) const;
 
   std::shared_ptr<const GpuScene> scene_;
@@ -137,6 +157,7 @@ class ReferenceViewPass {
   FrameInputs next_, previous_;
   bool have_previous_ = false;
   bool force_reset_ = true;
+  std::optional<uint32_t> samples_per_launch_;
   uint32_t sample_count_ = 0;
   uint32_t frame_seed_ = 0;
   double pipeline_seconds_ = 0.0;

@@ -47,8 +47,8 @@ IMAGE_MUTATIONS: tuple[Mutation, ...] = (
        "vec2 jitter = 0.25 + 0.5 * vec2(rand_dim(0u), rand_dim(1u));",
        "the box filter is half a pixel wide instead of one",
        "rosetta_card", "alpha"),
-    _m("accumulation_not_renormalised", RGEN, "vec4(mix(old.rgb, L, t), old.a + invalid)",
-       "vec4(old.rgb + t * L, old.a + invalid)",
+    _m("accumulation_not_renormalised", RGEN, "vec4(mix(mean.rgb, L, t), mean.a + invalid)",
+       "vec4(mean.rgb + t * L, mean.a + invalid)",
        "the running average adds the new sample's share without scaling the old mean down "
        "(any convex re-weighting, e.g. 1 / (n + 2), would stay unbiased and is not a defect)",
        "furnace", "rosetta_card"),

@@ -4,13 +4,15 @@
 // MIS weight 1; the environment by its alias table with the power heuristic), then the
 // continuation by multi-lobe BRDF sampling with the combined pdf of both lobes.
 #include "include/bindings.glsl"
+
+layout(location = 0) rayPayloadInEXT PathPayload path;  // stage_inputs.glsl reads it
+
 #include "include/stage_inputs.glsl"
 #include "include/surface.glsl"
 #include "include/directional_nee.glsl"
 #include "include/env_nee.glsl"
 #include "include/continuation.glsl"
 
-layout(location = 0) rayPayloadInEXT PathPayload path;
 layout(location = 1) rayPayloadEXT ShadowPayload shadow;
 
 hitAttributeEXT vec2 hit_bary;

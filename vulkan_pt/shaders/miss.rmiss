@@ -3,10 +3,11 @@
 // Environment miss: the lat-long map (Mitsuba envmap convention), MIS-weighted against env NEE
 // when the ray was BRDF-sampled.
 #include "include/bindings.glsl"
+
+layout(location = 0) rayPayloadInEXT PathPayload path;  // stage_inputs.glsl reads it
+
 #include "include/stage_inputs.glsl"
 #include "include/env_miss.glsl"
-
-layout(location = 0) rayPayloadInEXT PathPayload path;
 
 void main() {
   path.terminate = 1u;

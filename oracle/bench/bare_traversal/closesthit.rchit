@@ -26,7 +26,8 @@ void main() {
   vec3 p = gl_WorldRayOriginEXT + gl_HitTEXT * d;
   vec3 back = -d;
   vec3 origin = p + back * (1e-4 * (1.0 + max(max(abs(p.x), abs(p.y)), abs(p.z))));
-  uint h = hash_combine(hash_combine(pc.seed_key, pc.frame_seed),
+  // The frame of the launch's sample this path is (a launch may render several).
+  uint h = hash_combine(hash_combine(pc.seed_key, pc.frame_seed + path.launch_sample),
                         hash_combine(gl_LaunchIDEXT.x * 65536u + gl_LaunchIDEXT.y, path.depth));
   path.radiance = vec3(0.0);
   path.weight = vec3(1.0);

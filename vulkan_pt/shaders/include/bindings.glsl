@@ -71,7 +71,7 @@ struct PathPayload {
   vec3 direction;
   uint shadow_rays;  // out: shadow rays traced at this vertex
   vec3 albedo;     // out (depth 0): aux albedo
-  float pad0;
+  uint launch_sample;  // in: which of the launch's pc.samples_per_launch samples this path is
   vec3 normal;     // out (depth 0): aux shading normal
   float pad1;
 };

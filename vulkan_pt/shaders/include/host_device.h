@@ -60,7 +60,9 @@ struct PushConstants {
   uint max_bounces;
   float max_clamp;    // firefly clamp on a sample's max channel; 0 disables
   uint flags;         // PASS_FLAG_*
-  uint pad0;
+  // Consecutive samples this launch renders per pixel (>= 1): sample s of it is sample
+  // sample_count + s of frame frame_seed + s, as s one-sample launches would render it.
+  uint samples_per_launch;
   uint pad1;
 };
 
