@@ -125,7 +125,7 @@ def cornell() -> SceneSpec:
         "cornell", b, None, w, h, spp=128, max_bounces=4, directional_lights=True,
         tests=["smoke", "validate", "directional"],
         # The pass's noise dominates here (3x Mitsuba's per sample): its samples tripled.
-        validate=_budget(64, 64, spp=192, replicates=16, reference_spp=128,
+        validate=_budget(64, 64, spp=192, replicates=16, reference_spp=1664,
                          reference_replicates=16),
         description="Open-front Cornell box (red left, green right, single-sided walls facing "
                     "in) with a glossy dielectric and a gold sphere, lit only by a directional "
@@ -146,7 +146,8 @@ def env_glossy() -> SceneSpec:
     return SceneSpec(
         "env_glossy", b, pg.env_sky(256, 128, sun_uv=(0.6, 0.3)), w, h, spp=128,
         max_bounces=3, directional_lights=None, tests=["validate", "env_nee"],
-        validate=_budget(64, 32, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
+        validate=_budget(64, 32, spp=144, replicates=16, reference_spp=336,
+                         reference_replicates=16),
         description="A row of metal GGX spheres, roughness 0.05 (near mirror) to 0.8, under a "
                     "sky gradient with a small sun behind the camera on the left (dynamic range "
                     "> 1e4): env importance sampling, MIS and the GGX lobe. Nodes use matrices. "
@@ -173,7 +174,7 @@ def env_rough() -> SceneSpec:
     return SceneSpec(
         "env_rough", b, sky, w, h, spp=64, max_bounces=2, directional_lights=None,
         tests=["validate", "env_nee", "technique"],
-        validate=_budget(48, 32, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
+        validate=_budget(48, 32, spp=64, replicates=16, reference_spp=144, reference_replicates=16),
         description="Three rough spheres (white diffuse, copper roughness 0.7, red dielectric "
                     "roughness 0.5) under a sky with a broad, soft sun (20 degrees): the scene "
                     "where NEE-only, BSDF-only and MIS renders of the env must all agree with "
@@ -225,7 +226,8 @@ def normal_map() -> SceneSpec:
         "normal_map", b, pg.env_sky(128, 64, sun_uv=(0.12, 0.4), sun_radius_deg=4.0), w, h,
         spp=128, max_bounces=3, directional_lights=None,
         tests=["validate", "normal_map", "env_nee"],
-        validate=_budget(64, 48, spp=96, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(64, 48, spp=240, replicates=16, reference_spp=224,
+                         reference_replicates=16),
         description="A dome-bump normal-mapped floor seen at grazing angles and a normal-mapped "
                     "metal sphere (normal scale 0.6) under a sky with a low sun ahead-right: "
                     "tangent frames, normal-map decoding and the shading-normal consistency "
@@ -265,7 +267,8 @@ def emissive() -> SceneSpec:
     return SceneSpec(
         "emissive", b, None, w, h, spp=256, max_bounces=4, directional_lights=None,
         tests=["validate", "emissive"],
-        validate=_budget(64, 64, spp=64, replicates=16, reference_spp=128, reference_replicates=16),
+        validate=_budget(64, 64, spp=112, replicates=16, reference_spp=128,
+                         reference_replicates=16),
         description="A closed room (camera inside) lit only by a single-sided emissive ceiling "
                     "panel (factor x KHR_materials_emissive_strength 6) and a striped emissive-"
                     "texture sign on the back wall; no env, no lights. The camera is a child "
@@ -297,7 +300,8 @@ def emitter_sides() -> SceneSpec:
     return SceneSpec(
         "emitter_sides", b, None, w, h, spp=128, max_bounces=2, directional_lights=None,
         tests=["validate", "emissive"],
-        validate=_budget(48, 48, spp=64, replicates=16, reference_spp=512, reference_replicates=16),
+        validate=_budget(48, 48, spp=112, replicates=16, reference_spp=976,
+                         reference_replicates=16),
         description="Emitter sidedness: three emissive panels in a row in front of a grey "
                     "wall, lit only by them (no env, no lights). Left: a double-sided panel "
                     "showing the camera its front (its back lights the wall); middle: a "
@@ -307,7 +311,8 @@ def emitter_sides() -> SceneSpec:
                     "wall behind it.")
 
 
-def _rosetta_env(name: str, env: np.ndarray, what: str) -> SceneSpec:
+def _rosetta_env(name: str, env: np.ndarray, what: str, spp: int = 16,
+                 reference_spp: int = 512) -> SceneSpec:
     w, h = 128, 64
     b = GltfBuilder()
     # A small quad behind the camera, facing away: the scene has a mesh (some ray-tracing
@@ -319,7 +324,8 @@ def _rosetta_env(name: str, env: np.ndarray, what: str) -> SceneSpec:
     return SceneSpec(
         name, b, env, w, h, spp=16, max_bounces=1, directional_lights=None,
         tests=["rosetta", "validate", "smoke"],
-        validate=_budget(64, 32, spp=16, replicates=16, reference_spp=512, reference_replicates=16),
+        validate=_budget(64, 32, spp=spp, replicates=16, reference_spp=reference_spp,
+                         reference_replicates=16),
         description=f"{what} The camera sits at the origin looking along -Z (yfov 90 deg, "
                     "aspect 2, so about +-63 deg horizontally); nothing is in view, so the "
                     "image is the env lookup itself: the left half sees u in (0.82, 1), the "
@@ -335,7 +341,8 @@ def rosetta_env_onehot() -> SceneSpec:
         "rosetta_env_onehot", pg.env_onehot(64, 32, x, y, (1.0, 0.5, 0.25)),
         f"A 64x32 black env map with one texel ({x}, {y}) set to RGB (1, 0.5, 0.25): its "
         f"lookup direction ({d[0]:.3f}, {d[1]:.3f}, {d[2]:.3f}) lands near pixel "
-        f"({px:.0f}, {py:.0f}), upper right (+X right, +Y up), R > G > B.")
+        f"({px:.0f}, {py:.0f}), upper right (+X right, +Y up), R > G > B.",
+        spp=32, reference_spp=672)
 
 
 def rosetta_env_ramp() -> SceneSpec:
@@ -401,7 +408,7 @@ def default() -> SceneSpec:
         "default", b, pg.env_sky(256, 128, sun_uv=(0.62, 0.28)), w, h, spp=256, max_bounces=4,
         directional_lights=None, tests=["default", "smoke", "validate", "env_nee"],
         # Mitsuba's noise dominates here (the sun; its independent sampler): its samples x8.
-        validate=_budget(48, 48, spp=128, replicates=16, reference_spp=1024,
+        validate=_budget(48, 48, spp=928, replicates=16, reference_spp=1408,
                          reference_replicates=16),
         description="The README's main scene: gold, red plastic, blue rough and mirror spheres "
                     "on a checker floor (base colour + metallicRoughness textures) under the "
@@ -425,7 +432,8 @@ def texture_wrap() -> SceneSpec:
     return SceneSpec(
         "texture_wrap", b, pg.env_sky(64, 32, sun_uv=(0.45, 0.3), sun_radius_deg=8.0), w, h,
         spp=64, max_bounces=1, directional_lights=None, tests=["validate", "env_nee"],
-        validate=_budget(48, 16, spp=64, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(48, 16, spp=176, replicates=16, reference_spp=112,
+                         reference_replicates=16),
         description="Three cards with the quadrant-F texture at uv [-0.5, 1.5] under a sky "
                     "with a broad sun, direct lighting only (max_bounces 1): REPEAT tiles, "
                     "CLAMP_TO_EDGE smears the edge texels, MIRRORED_REPEAT mirrors the tiles.")
@@ -524,7 +532,7 @@ def vertex_color() -> SceneSpec:
     return SceneSpec(
         "vertex_color", b, pg.env_uniform(16, 8, (0.25, 0.27, 0.3)), w, h, spp=64,
         max_bounces=3, directional_lights=True, tests=["validate", "gltf_features"],
-        validate=_budget(48, 32, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(48, 32, spp=32, replicates=16, reference_spp=144, reference_replicates=16),
         description="COLOR_0 multiplying base colour: float RGB on a floor grid, normalized "
                     "unsigned byte RGBA on an opaque sphere (its alpha 0.3 must be ignored), "
                     "normalized unsigned short RGBA on a BLEND card whose vertex alpha ramps "
@@ -567,7 +575,8 @@ def texcoord_transform() -> SceneSpec:
     return SceneSpec(
         "texcoord_transform", b, pg.env_sky(64, 32, sun_uv=(0.55, 0.3)), w, h, spp=64,
         max_bounces=2, directional_lights=True, tests=["validate", "gltf_features"],
-        validate=_budget(48, 32, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(48, 32, spp=448, replicates=16, reference_spp=768,
+                         reference_replicates=16),
         description="Texture coordinates: a card whose base colour reads TEXCOORD_1 (u and v "
                     "swapped) through KHR_texture_transform (offset, rotation 0.5, scale) with "
                     "CLAMP_TO_EDGE, and a metal card with a MIRRORED_REPEAT checker scaled and "
