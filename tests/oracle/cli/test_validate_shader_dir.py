@@ -21,8 +21,8 @@ pytestmark = pytest.mark.verdict  # renders and a battery: the long hang guard
 
 
 @pytest.fixture(autouse=True)
-def _cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("VPT_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "validate-cache"))
+def _cache(verdict_reference_cache, monkeypatch):
+    monkeypatch.setenv("VPT_CACHE_DIR", str(verdict_reference_cache))
 
 
 def _run(tmp_path: Path, *args: str) -> tuple[int, dict]:

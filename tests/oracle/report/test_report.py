@@ -36,10 +36,10 @@ needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not in
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory) -> Path:
+def report(tmp_path_factory, verdict_reference_cache) -> Path:
     """One quick report as `make run` writes it, every step but the (slow) defect catalogue."""
     out = tmp_path_factory.mktemp("report")
-    cache = tmp_path_factory.mktemp("reference-cache")
+    cache = verdict_reference_cache
     mp = pytest.MonkeyPatch()
     mp.setenv("VPT_CACHE_DIR", str(cache))
     try:
@@ -269,8 +269,9 @@ def test_screenshot_of_a_scene_page_is_not_blank(report, tmp_path):
 
 
 @pytest.mark.verdict
-def test_report_on_a_mutant_shader_directory_shows_the_scene_failing(tmp_path, monkeypatch):
-    monkeypatch.setenv("VPT_CACHE_DIR", str(tmp_path / "cache"))
+def test_report_on_a_mutant_shader_directory_shows_the_scene_failing(tmp_path, monkeypatch,
+                                                                     verdict_reference_cache):
+    monkeypatch.setenv("VPT_CACHE_DIR", str(verdict_reference_cache))
     mutant = next(m for m in IMAGE_MUTATIONS if m.name == "roughness_from_blue")
     with mutated_shader_dir(mutant) as shader_dir:
         code = main(["report", str(SCENES / "default.json"), "--quick", "--steps", "validate",

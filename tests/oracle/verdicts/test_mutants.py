@@ -66,8 +66,9 @@ def ctx():
 
 @pytest.mark.catalogue
 @pytest.mark.parametrize("name", REPRESENTATIVE)
-def test_representative_entry_is_caught_by_validate(name, ctx, tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("VPT_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "mutant-cache"))
+def test_representative_entry_is_caught_by_validate(name, ctx, verdict_reference_cache,
+                                                    monkeypatch):
+    monkeypatch.setenv("VPT_CACHE_DIR", str(verdict_reference_cache))
     m = BY_NAME[name]
     with mutated_shader_dir(m) as d:
         compile_shader_set(d)  # compiles: a defect, not a syntax error

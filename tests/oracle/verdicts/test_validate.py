@@ -43,8 +43,8 @@ def ctx():
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory) -> Path:
-    return tmp_path_factory.mktemp("reference-cache")
+def cache(verdict_reference_cache) -> Path:
+    return verdict_reference_cache
 
 
 def test_ci_corpus_passes_with_json_and_junit(tmp_path, cache, monkeypatch, capsys):
