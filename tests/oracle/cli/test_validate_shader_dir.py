@@ -1,7 +1,8 @@
 """`vpt validate --shader-dir DIR`: the image level, the shader battery and the stress cases a
 shader change can break, one exit code; with --fail-fast the battery's stopping forms run in
 the measured order (oracle/verdicts/shader_order.json), interleaved with the scenes, and the
-run stops at the first failure. Mutants from the catalogue; references in a per-module cache."""
+run stops at the first failure. Mutants from the catalogue; references in the session's
+verdict cache."""
 
 from __future__ import annotations
 
