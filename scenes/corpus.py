@@ -39,9 +39,10 @@ class SceneSpec:
 # -- helpers ---------------------------------------------------------------------------------------
 
 
-def _budget(width: int, height: int, *, spp: int, replicates: int, reference_spp: int,
-            reference_replicates: int) -> dict[str, int]:
-    """`vpt validate`'s CI budget: image size, then spp and replicates per side."""
+def _budget(width: int, height: int, *, spp: int, reference_spp: int, replicates: int = 16,
+            reference_replicates: int = 16) -> dict[str, int]:
+    """`vpt validate`'s CI budget: image size, then spp and replicates per side (16 a side
+    unless a scene says otherwise)."""
     return {"width": width, "height": height, "spp": spp, "replicates": replicates,
             "reference_spp": reference_spp, "reference_replicates": reference_replicates}
 
@@ -95,7 +96,7 @@ def furnace() -> SceneSpec:
     return SceneSpec(
         "furnace", b, pg.env_uniform(32, 16, (1.0, 1.0, 1.0)), w, h, spp=64, max_bounces=8,
         directional_lights=None, tests=["smoke", "furnace", "validate"],
-        validate=_budget(64, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(64, 48, spp=32, reference_spp=64),
         description="White spheres (metallic 0 top row, 1 bottom row; roughness 0.1, 0.5, 1.0) "
                     "in a uniform white environment, nothing else: energy conservation of the "
                     "BRDF and its sampling. Spheres are children of a scaled group node.")
@@ -125,8 +126,7 @@ def cornell() -> SceneSpec:
         "cornell", b, None, w, h, spp=128, max_bounces=4, directional_lights=True,
         tests=["smoke", "validate", "directional"],
         # The pass's noise dominates here (3x Mitsuba's per sample): its samples tripled.
-        validate=_budget(64, 64, spp=192, replicates=16, reference_spp=1664,
-                         reference_replicates=16),
+        validate=_budget(64, 64, spp=192, reference_spp=1664),
         description="Open-front Cornell box (red left, green right, single-sided walls facing "
                     "in) with a glossy dielectric and a gold sphere, lit only by a directional "
                     "light entering through the open front from above; no environment.")
@@ -146,8 +146,7 @@ def env_glossy() -> SceneSpec:
     return SceneSpec(
         "env_glossy", b, pg.env_sky(256, 128, sun_uv=(0.6, 0.3)), w, h, spp=128,
         max_bounces=3, directional_lights=None, tests=["validate", "env_nee"],
-        validate=_budget(64, 32, spp=144, replicates=16, reference_spp=336,
-                         reference_replicates=16),
+        validate=_budget(64, 32, spp=144, reference_spp=336),
         description="A row of metal GGX spheres, roughness 0.05 (near mirror) to 0.8, under a "
                     "sky gradient with a small sun behind the camera on the left (dynamic range "
                     "> 1e4): env importance sampling, MIS and the GGX lobe. Nodes use matrices. "
@@ -174,7 +173,7 @@ def env_rough() -> SceneSpec:
     return SceneSpec(
         "env_rough", b, sky, w, h, spp=64, max_bounces=2, directional_lights=None,
         tests=["validate", "env_nee", "technique"],
-        validate=_budget(48, 32, spp=64, replicates=16, reference_spp=144, reference_replicates=16),
+        validate=_budget(48, 32, spp=64, reference_spp=144),
         description="Three rough spheres (white diffuse, copper roughness 0.7, red dielectric "
                     "roughness 0.5) under a sky with a broad, soft sun (20 degrees): the scene "
                     "where NEE-only, BSDF-only and MIS renders of the env must all agree with "
@@ -202,7 +201,7 @@ def alpha() -> SceneSpec:
     return SceneSpec(
         "alpha", b, pg.env_uniform(32, 16, (0.08, 0.09, 0.12)), w, h, spp=128, max_bounces=3,
         directional_lights=True, tests=["validate", "alpha", "directional"],
-        validate=_budget(48, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(48, 48, spp=32, reference_spp=64),
         description="Two double-sided cards on a floor: MASK (checker with round holes, cutoff "
                     "0.5) and BLEND (alpha ramp 0.15-0.95 times factor 0.9, with a hole); a "
                     "directional light from the upper left casts their shadows behind them "
@@ -226,8 +225,7 @@ def normal_map() -> SceneSpec:
         "normal_map", b, pg.env_sky(128, 64, sun_uv=(0.12, 0.4), sun_radius_deg=4.0), w, h,
         spp=128, max_bounces=3, directional_lights=None,
         tests=["validate", "normal_map", "env_nee"],
-        validate=_budget(64, 48, spp=240, replicates=16, reference_spp=224,
-                         reference_replicates=16),
+        validate=_budget(64, 48, spp=240, reference_spp=224),
         description="A dome-bump normal-mapped floor seen at grazing angles and a normal-mapped "
                     "metal sphere (normal scale 0.6) under a sky with a low sun ahead-right: "
                     "tangent frames, normal-map decoding and the shading-normal consistency "
@@ -267,8 +265,7 @@ def emissive() -> SceneSpec:
     return SceneSpec(
         "emissive", b, None, w, h, spp=256, max_bounces=4, directional_lights=None,
         tests=["validate", "emissive"],
-        validate=_budget(64, 64, spp=112, replicates=16, reference_spp=128,
-                         reference_replicates=16),
+        validate=_budget(64, 64, spp=112, reference_spp=128),
         description="A closed room (camera inside) lit only by a single-sided emissive ceiling "
                     "panel (factor x KHR_materials_emissive_strength 6) and a striped emissive-"
                     "texture sign on the back wall; no env, no lights. The camera is a child "
@@ -300,8 +297,7 @@ def emitter_sides() -> SceneSpec:
     return SceneSpec(
         "emitter_sides", b, None, w, h, spp=128, max_bounces=2, directional_lights=None,
         tests=["validate", "emissive"],
-        validate=_budget(48, 48, spp=112, replicates=16, reference_spp=976,
-                         reference_replicates=16),
+        validate=_budget(48, 48, spp=112, reference_spp=976),
         description="Emitter sidedness: three emissive panels in a row in front of a grey "
                     "wall, lit only by them (no env, no lights). Left: a double-sided panel "
                     "showing the camera its front (its back lights the wall); middle: a "
@@ -324,8 +320,7 @@ def _rosetta_env(name: str, env: np.ndarray, what: str, spp: int = 16,
     return SceneSpec(
         name, b, env, w, h, spp=16, max_bounces=1, directional_lights=None,
         tests=["rosetta", "validate", "smoke"],
-        validate=_budget(64, 32, spp=spp, replicates=16, reference_spp=reference_spp,
-                         reference_replicates=16),
+        validate=_budget(64, 32, spp=spp, reference_spp=reference_spp),
         description=f"{what} The camera sits at the origin looking along -Z (yfov 90 deg, "
                     "aspect 2, so about +-63 deg horizontally); nothing is in view, so the "
                     "image is the env lookup itself: the left half sees u in (0.82, 1), the "
@@ -376,7 +371,7 @@ def rosetta_card() -> SceneSpec:
         "rosetta_card", b, pg.env_uniform(16, 8, (0.25, 0.25, 0.25)), w, h, spp=64,
         max_bounces=2, directional_lights=True,
         tests=["rosetta", "validate", "normal_map", "directional"],
-        validate=_budget(64, 48, spp=16, replicates=16, reference_spp=256, reference_replicates=16),
+        validate=_budget(64, 48, spp=16, reference_spp=256),
         description="Camera / uv / winding / tangent-sign card: a quad with an asymmetric "
                     "texture (red TL, green TR, blue BL, yellow BR quadrants under a black F) "
                     "facing the camera, its x-mirrored instance to the right (negative "
@@ -408,8 +403,7 @@ def default() -> SceneSpec:
         "default", b, pg.env_sky(256, 128, sun_uv=(0.62, 0.28)), w, h, spp=256, max_bounces=4,
         directional_lights=None, tests=["default", "smoke", "validate", "env_nee"],
         # Mitsuba's noise dominates here (the sun; its independent sampler): its samples x8.
-        validate=_budget(48, 48, spp=928, replicates=16, reference_spp=1408,
-                         reference_replicates=16),
+        validate=_budget(48, 48, spp=928, reference_spp=1408),
         description="The README's main scene: gold, red plastic, blue rough and mirror spheres "
                     "on a checker floor (base colour + metallicRoughness textures) under the "
                     "sky-and-sun env map.")
@@ -432,8 +426,7 @@ def texture_wrap() -> SceneSpec:
     return SceneSpec(
         "texture_wrap", b, pg.env_sky(64, 32, sun_uv=(0.45, 0.3), sun_radius_deg=8.0), w, h,
         spp=64, max_bounces=1, directional_lights=None, tests=["validate", "env_nee"],
-        validate=_budget(48, 16, spp=176, replicates=16, reference_spp=112,
-                         reference_replicates=16),
+        validate=_budget(48, 16, spp=176, reference_spp=112),
         description="Three cards with the quadrant-F texture at uv [-0.5, 1.5] under a sky "
                     "with a broad sun, direct lighting only (max_bounces 1): REPEAT tiles, "
                     "CLAMP_TO_EDGE smears the edge texels, MIRRORED_REPEAT mirrors the tiles.")
@@ -470,7 +463,7 @@ def instances() -> SceneSpec:
     return SceneSpec(
         "instances", b, pg.env_uniform(16, 8, (0.3, 0.3, 0.3)), w, h, spp=64, max_bounces=2,
         directional_lights=None, tests=["validate", "emissive"],
-        validate=_budget(48, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(48, 48, spp=32, reference_spp=64),
         description="Instance transforms and plain emitters: a glossy ellipsoid (non-uniform "
                     "scale, rotated) and a metal box mirrored in x and non-uniformly scaled "
                     "(negative determinant) on a floor, with two emissive panels in view, one "
@@ -532,7 +525,7 @@ def vertex_color() -> SceneSpec:
     return SceneSpec(
         "vertex_color", b, pg.env_uniform(16, 8, (0.25, 0.27, 0.3)), w, h, spp=64,
         max_bounces=3, directional_lights=True, tests=["validate", "gltf_features"],
-        validate=_budget(48, 32, spp=32, replicates=16, reference_spp=144, reference_replicates=16),
+        validate=_budget(48, 32, spp=32, reference_spp=144),
         description="COLOR_0 multiplying base colour: float RGB on a floor grid, normalized "
                     "unsigned byte RGBA on an opaque sphere (its alpha 0.3 must be ignored), "
                     "normalized unsigned short RGBA on a BLEND card whose vertex alpha ramps "
@@ -575,8 +568,7 @@ def texcoord_transform() -> SceneSpec:
     return SceneSpec(
         "texcoord_transform", b, pg.env_sky(64, 32, sun_uv=(0.55, 0.3)), w, h, spp=64,
         max_bounces=2, directional_lights=True, tests=["validate", "gltf_features"],
-        validate=_budget(48, 32, spp=448, replicates=16, reference_spp=768,
-                         reference_replicates=16),
+        validate=_budget(48, 32, spp=448, reference_spp=768),
         description="Texture coordinates: a card whose base colour reads TEXCOORD_1 (u and v "
                     "swapped) through KHR_texture_transform (offset, rotation 0.5, scale) with "
                     "CLAMP_TO_EDGE, and a metal card with a MIRRORED_REPEAT checker scaled and "
@@ -623,7 +615,7 @@ def gltf_encodings() -> SceneSpec:
     return SceneSpec(
         "gltf_encodings", b, None, w, h, spp=64, max_bounces=3, directional_lights=None,
         tests=["validate", "gltf_features", "defaults"],
-        validate=_budget(48, 48, spp=32, replicates=16, reference_spp=64, reference_replicates=16),
+        validate=_budget(48, 48, spp=32, reference_spp=64),
         description="Encodings and defaults: no camera and no light (framed automatically from "
                     "+Z, lit by the built-in uniform environment), two glTF scenes with `scene` "
                     "1 chosen (scene 0 is a magenta emissive wall), a KHR_mesh_quantization "
@@ -788,8 +780,7 @@ def two_suns() -> SceneSpec:
     return SceneSpec(
         "two_suns", b, None, w, h, spp=64, max_bounces=2, directional_lights=True,
         tests=["smoke", "directional", "validate"],
-        validate=_budget(32, 32, spp=32, replicates=16, reference_spp=64,
-                         reference_replicates=16),
+        validate=_budget(32, 32, spp=32, reference_spp=64),
         description="Two directional lights of different directions and colours (warm from "
                     "the right front, cool from the left back) over a floor, a glossy sphere "
                     "and a block, no environment: each light's own shadows and tint are "
@@ -811,8 +802,7 @@ def far_shadow() -> SceneSpec:
     return SceneSpec(
         "far_shadow", b, None, w, h, spp=64, max_bounces=2, directional_lights=True,
         tests=["smoke", "directional", "validate"],
-        validate=_budget(32, 24, spp=32, replicates=16, reference_spp=64,
-                         reference_replicates=16),
+        validate=_budget(32, 24, spp=32, reference_spp=64),
         description="A 3000-unit ground and a 400-unit wall under a low sun, no environment: "
                     "the wall's shadow spans hundreds of units, so a shadow ray cut short "
                     "(anywhere below ~900 units) lights ground that must be dark.")
