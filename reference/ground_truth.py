@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import time
 import warnings
 import zipfile
@@ -29,6 +28,7 @@ from scenes.errors import InputError
 from scenes.model import Scene
 from scenes.settings import RenderSettings
 from vpt_common.atomic_write import atomic_file
+from vpt_common.cache import cache_root
 
 MAX_SAMPLES_PER_PASS = 1 << 24  # lanes of one Mitsuba wavefront (memory, not speed)
 CACHE_FORMAT = "2"
@@ -42,9 +42,7 @@ def pass_seed(rep_seed: int, p: int) -> int:
 
 
 def default_cache_dir() -> Path:
-    root = os.environ.get("VPT_CACHE_DIR")
-    base = Path(root) if root else Path.home() / ".cache" / "vpt"
-    return base / "reference"
+    return cache_root() / "reference"
 
 
 # ---------------------------------------------------------------------- cache key

@@ -16,12 +16,12 @@ from tqdm import tqdm
 from oracle.stats.replicates import InvalidSamples
 from scenes.model import Camera, Scene
 from scenes.settings import RenderSettings
+from vpt_common.cache import cache_root
 from vulkan_pt import gpu_scene
 from vulkan_pt.camera import camera_matrices
 from vulkan_pt.errors import DeviceError
 from vulkan_pt.sampler import blue_noise_offsets_u32, blue_noise_texture, sobol_direction_numbers
 from vulkan_pt.shader_compiler import ShaderSet, compile_shader_set
-from vulkan_pt.shader_compiler import cache_dir as spirv_cache_dir
 
 SAMPLERS = ("sobol", "pcg")
 TECHNIQUES = ("mis", "nee", "bsdf")
@@ -107,7 +107,7 @@ def pipeline_cache_file(context) -> Path:
     """The VkPipelineCache file of this device and driver, beside the SPIR-V cache (the driver
     also checks the data's header itself and ignores another driver's)."""
     key = hashlib.sha256(f"{context.device_name}|{context.driver_name}".encode()).hexdigest()
-    return spirv_cache_dir().parent / "pipelines" / f"{key[:24]}.bin"
+    return cache_root() / "pipelines" / f"{key[:24]}.bin"
 
 
 def open_context(device: str = "lavapipe", validation: bool = False,

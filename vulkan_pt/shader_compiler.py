@@ -19,6 +19,7 @@ from pathlib import Path
 
 from scenes.errors import InputError
 from vpt_common.atomic_write import atomic_file
+from vpt_common.cache import cache_root
 
 DEFAULT_SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 TARGET_FLAGS = ("--target-env", "vulkan1.3")
@@ -33,8 +34,7 @@ _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
 
 
 def cache_dir() -> Path:
-    root = Path(os.environ.get("VPT_CACHE_DIR", Path.home() / ".cache" / "vpt"))
-    return root / "spirv"
+    return cache_root() / "spirv"
 
 
 @lru_cache(maxsize=1)

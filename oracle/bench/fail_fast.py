@@ -29,7 +29,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from reference.ground_truth import default_cache_dir
+from vpt_common.cache import cache_root
 from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
 from vulkan_pt.harness.mutations import MUTATIONS, Mutation, mutated_shader_dir
 
@@ -68,7 +68,7 @@ def cold_environment(cache: Path) -> dict[str, str]:
     """The environment of a first run on a new shader directory: the default cache's references
     and blue-noise tables linked into ``cache`` (they do not depend on the shaders), nothing
     compiled (SPIR-V, pipelines, test kernels), and Mesa's on-disk shader cache disabled."""
-    default = default_cache_dir().parent
+    default = cache_root()
     cache.mkdir(parents=True, exist_ok=True)
     for kept in [default / "reference", *default.glob("blue_noise_*.npy")]:
         if kept.exists():

@@ -28,9 +28,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from vpt_common.atomic_write import atomic_file
+from vpt_common.cache import cache_root
 from vulkan_pt.shader_compiler import (
     DEFAULT_SHADER_DIR,
-    cache_dir,
     check_shader_dir,
     compile_glsl,
 )
@@ -50,7 +50,7 @@ def stage_dir(shader_dir: Path | None = None) -> Path:
     src = Path(shader_dir if shader_dir is not None else DEFAULT_SHADER_DIR).resolve()
     check_shader_dir(src)
     key = hashlib.sha256(str(src).encode()).hexdigest()[:16]
-    dest = cache_dir().parent / "kernel-stage" / key
+    dest = cache_root() / "kernel-stage" / key
     if dest not in _staged:
         dest.mkdir(parents=True, exist_ok=True)
         for f in KERNEL_DIR.iterdir():

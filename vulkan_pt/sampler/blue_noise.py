@@ -7,12 +7,12 @@ is a plain slice of a 2×2-tiled kernel (a view, so no roll/FFT allocation per s
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
 from vpt_common.atomic_write import atomic_file
+from vpt_common.cache import cache_root
 
 # Bump when the algorithm or its parameters change so stale caches are not reused.
 BLUE_NOISE_VERSION = 1
@@ -20,13 +20,8 @@ SIGMA = 1.5
 INITIAL_FRACTION = 0.1
 
 
-def _cache_dir() -> Path:
-    env = os.environ.get("VPT_CACHE_DIR")
-    return Path(env) if env else Path.home() / ".cache" / "vpt"
-
-
 def _cache_path(size: int, seed: int) -> Path:
-    return _cache_dir() / f"blue_noise_v{BLUE_NOISE_VERSION}_{size}x{size}_seed{seed}.npy"
+    return cache_root() / f"blue_noise_v{BLUE_NOISE_VERSION}_{size}x{size}_seed{seed}.npy"
 
 
 def _tiled_kernel(size: int, sigma: float) -> np.ndarray:
