@@ -1,7 +1,7 @@
 """Reference renders: K independent Mitsuba replicates -> mean and variance of the mean, cached.
 
 Seeds: replicate k of a request with ``settings.seed = s`` renders with Mitsuba seed
-``oracle.stats.replicates.replicate_seed(s, k, "mitsuba")`` = ``(s * 1000003 + k) mod 2**32``. A
+``engines.replicates.replicate_seed(s, k, "mitsuba")`` = ``(s * 1000003 + k) mod 2**32``. A
 replicate too large for one wavefront is rendered in passes;
 pass p > 0 uses the seed ``uint32(sha256("vpt-reference:{replicate seed}:{p}")[:4], little)``.
 Each replicate takes ``settings.spp`` samples per pixel, so the mean averages K * spp.
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oracle.stats.replicates import ReplicateResult, replicate_seed
+from engines.replicates import ReplicateResult, replicate_seed
 from scenes.errors import InputError
 from scenes.model import Scene
 from scenes.settings import RenderSettings

@@ -74,7 +74,7 @@ def _sphere_at(b: GltfBuilder, name: str, material: int, center: Sequence[float]
                    scale=(radius, radius, radius), parent=parent)
 
 
-# The builders other scene catalogues share (oracle/verdicts/stress_scenes.py).
+# The builders other scene catalogues share (oracle/verdicts/stress/scenes.py).
 validate_budget, add_camera, add_object = _budget, _camera, _object
 
 

@@ -15,7 +15,7 @@ import pytest
 from tests.helpers.paths import REPO
 
 ROOT = REPO
-PACKAGES = ("vpt_common", "scenes", "vulkan_pt", "reference", "oracle")
+PACKAGES = ("vpt_common", "scenes", "engines", "vulkan_pt", "reference", "oracle")
 LEAF = "vpt_common"
 
 
@@ -116,7 +116,7 @@ def _edges_from(prefix: str) -> list[tuple[str, str]]:
 
 def test_the_graph_sees_the_packages():
     assert {"scenes.gltf_loader", "vulkan_pt.renderer", "reference.exporter",
-            "oracle.stats.replicates", "oracle.cli.main"} <= set(MODULES)
+            "engines.replicates", "oracle.cli.main"} <= set(MODULES)
     assert "scenes.model" in GRAPH["reference.exporter"]  # the reader does see imports
 
 

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from oracle.stats.replicates import InvalidSamples
+from engines.replicates import InvalidSamples
 from scenes.model import Camera, Scene
 from scenes.settings import RenderSettings
 from vpt_common.cache import cache_root

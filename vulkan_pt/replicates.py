@@ -8,7 +8,7 @@ from dataclasses import asdict, replace
 import numpy as np
 from tqdm import tqdm
 
-from oracle.stats.replicates import ReplicateResult, replicate_seeds
+from engines.replicates import ReplicateResult, replicate_seeds
 from scenes.model import Scene
 from scenes.settings import RenderSettings
 from vulkan_pt.renderer import PassOptions, Renderer, RenderStats

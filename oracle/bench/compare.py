@@ -22,10 +22,10 @@ from typing import Any
 
 import numpy as np
 
+from engines.replicates import replicate_seeds
 from oracle.bench.equal_error import equal_error
 from oracle.bench.traversal import stage_bare_shaders
 from oracle.bench.worker import WorkerSpec, scene_settings
-from oracle.stats.replicates import replicate_seeds
 from scenes import CORPUS_DIR
 
 DEFAULT_SCENES = ("default", "cornell", "furnace", "alpha")

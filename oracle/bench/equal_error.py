@@ -4,7 +4,8 @@ high-sample reference down to a stated target.
 For an unbiased estimator the relMSE of an n-sample image is its relative variance, which falls
 as 1 / time: t(target) = rel_variance(n) x seconds(n) / target = 1 / (efficiency x target),
 with the relative variance measured over independent replicates at n samples
-(oracle.verdicts.error_curves.curve_point, the same definitions `vpt converge` plots). The
+(oracle.verdicts.convergence.error_curves.curve_point, the same definitions `vpt converge` plots).
+The
 measured relMSE and the bias floor are reported beside it: a renderer whose floor is above the
 target never gets there, whatever the time.
 """
@@ -17,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from oracle.verdicts.error_curves import curve_point
+from oracle.verdicts.convergence.error_curves import curve_point
 
 
 @dataclass(frozen=True)

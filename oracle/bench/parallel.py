@@ -17,9 +17,9 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from engines.replicates import replicate_seeds
 from oracle.bench.compare import MASTER_SEED, Worker, scene_path
 from oracle.bench.worker import WorkerSpec
-from oracle.stats.replicates import replicate_seeds
 
 
 def _seeds(renderer: str, r: int, k: int) -> list[int]:

@@ -17,13 +17,13 @@ from pathlib import Path
 
 from oracle.cli.common import add_executor_options, open_executor, require, write_json
 from oracle.cli.output_paths import check_output_file
-from oracle.verdicts.calibrate import (
+from oracle.verdicts.image.calibrate import (
     Calibration,
     calibrate_scene,
     clopper_pearson,
     pairs_to_show,
 )
-from oracle.verdicts.validate import SUITE_ALPHA, ValidateOptions, corpus
+from oracle.verdicts.image.validate import SUITE_ALPHA, ValidateOptions, corpus
 from scenes import load_scene
 from scenes.errors import InputError
 

@@ -103,7 +103,7 @@ def open_executor(args: argparse.Namespace, context: Any = None,
     if address is None and workers is None:
         return None
     require("distributed", "--cluster / --workers")
-    from oracle.executor.engines import make_executor
+    from oracle.executor.executors import make_executor
 
     try:
         executor = make_executor(address, workers, context=context, device=device)

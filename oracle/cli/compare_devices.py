@@ -1,5 +1,6 @@
 """`vpt validate --compare-devices A,B`: the same pass on two Vulkan devices, a Welch A/B per
-scene with validate's statistics (oracle/verdicts/cross_device.py); a table per scene (p-value,
+scene with validate's statistics (oracle/verdicts/image/cross_device.py); a table per scene
+(p-value,
 estimated and detectable relative difference) and JSON.
 
 Exit status: 0 every scene agrees, 1 a difference was found, 2 bad input.
@@ -14,7 +15,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from oracle.cli.common import open_executor, write_json
-from oracle.verdicts.validate import ValidateOptions
+from oracle.verdicts.image.validate import ValidateOptions
 
 DEVICES = ("lavapipe", "gpu")  # PassOptions.device, as --device names them
 EXIT_DIFFERENT = 1
@@ -48,7 +49,7 @@ def _line(r) -> str:
 
 def run(args: argparse.Namespace, paths: list[Path], alpha: float,
         opts: ValidateOptions) -> int:
-    from oracle.verdicts.cross_device import compare_devices
+    from oracle.verdicts.image.cross_device import compare_devices
     from scenes.errors import InputError
     from vulkan_pt.renderer import open_context
 

@@ -1,5 +1,6 @@
 """`vpt converge`: error against run time and sample count, both renderers, per scene — the
-measurements `vpt report` plots (oracle/verdicts/convergence.py). Writes DIR/converge.json and
+measurements `vpt report` plots (oracle/verdicts/convergence/converge.py). Writes DIR/converge.json
+and
 the equal-time images and the reference as EXR beside it.
 
 Exit status: 0 measured, 2 bad input, 3 no device or no Mitsuba.
@@ -16,8 +17,8 @@ from tqdm import tqdm
 
 from oracle.cli.common import check_shader_dir, require, write_json
 from oracle.cli.output_paths import check_output_folder
-from oracle.verdicts.convergence import ConvergeConfig, converge_scene, scene_settings
-from oracle.verdicts.validate import corpus
+from oracle.verdicts.convergence.converge import ConvergeConfig, converge_scene, scene_settings
+from oracle.verdicts.image.validate import corpus
 from scenes.errors import InputError
 
 JSON_NAME = "converge.json"

@@ -11,8 +11,8 @@ from pathlib import Path
 
 from oracle.cli.common import write_json
 from oracle.cli.output_paths import check_output_file
-from oracle.verdicts.coverage import FEATURES, collect
-from oracle.verdicts.validate import SCENES_DIR
+from oracle.verdicts.image.coverage import FEATURES, collect
+from oracle.verdicts.image.validate import SCENES_DIR
 from scenes.coverage import closed_form_manifests, report
 from vpt_common.atomic_write import write_text_atomic
 

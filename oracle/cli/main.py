@@ -35,7 +35,7 @@ from oracle.cli.common import (
     MissingDependencyError,
     close_executors,
 )
-from oracle.executor.engines import JobError
+from oracle.executor.executors import JobError
 from oracle.executor.provenance import ProvenanceMismatchError
 from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError

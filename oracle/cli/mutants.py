@@ -4,7 +4,7 @@ be caught, and the clean shaders must pass the same checks.
 Image-level entries (vulkan_pt/harness/image_mutations.py) go through `vpt validate` on the
 scenes they name; shader-level entries (vulkan_pt/harness/mutations.py) through their named
 shader checks (oracle/shader_checks/registry.py, the companions CI runs); loader entries
-(oracle/verdicts/loader_catalogue.py, `--level loader`, not part of `both`) through the loader
+(oracle/verdicts/loader/catalogue.py, `--level loader`, not part of `both`) through the loader
 checks they name, closed forms that `vpt validate` cannot see. Exit status 0 when every defect is
 caught and the clean shaders (clean loader) pass, 1 otherwise.
 """
@@ -19,8 +19,7 @@ from typing import Any
 
 from oracle.cli.common import add_executor_options, open_executor, require, write_json
 from oracle.cli.output_paths import check_output_file
-from oracle.verdicts.loader_catalogue import LOADER_MUTATIONS
-from oracle.verdicts.mutants import (
+from oracle.verdicts.image.mutants import (
     MutantResult,
     loader_clean,
     run_loader_mutant,
@@ -28,8 +27,9 @@ from oracle.verdicts.mutants import (
     scenes_of,
     validate_clean,
 )
+from oracle.verdicts.image.validate import SUITE_ALPHA, ValidateOptions, corpus, scene_alpha
+from oracle.verdicts.loader.catalogue import LOADER_MUTATIONS
 from oracle.verdicts.shader_battery import run_battery
-from oracle.verdicts.validate import SUITE_ALPHA, ValidateOptions, corpus, scene_alpha
 from scenes.errors import InputError
 from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
 from vulkan_pt.harness.mutations import MUTATIONS

@@ -31,7 +31,7 @@ from oracle.cli.common import (
 from oracle.cli.output_paths import check_output_folder
 from oracle.cli.report_steps import CHI2_SHOWN, STEPS, size
 from oracle.report import data as files
-from oracle.verdicts.validate import SCENES_DIR, corpus
+from oracle.verdicts.image.validate import SCENES_DIR, corpus
 from scenes import load_scene
 from scenes.errors import InputError
 

@@ -28,14 +28,14 @@ from oracle.cli.common import (
 )
 from oracle.cli.limits import check_finite
 from oracle.cli.output_paths import check_output_file, check_output_folder
-from oracle.verdicts.stress import (
+from oracle.verdicts.stress.battery import (
     BATTERY_ALPHA,
     CaseOutcome,
     per_test_alpha,
     provenance,
     run_case,
 )
-from oracle.verdicts.stress_cases import CASES
+from oracle.verdicts.stress.cases import CASES
 from scenes.errors import InputError
 
 EXIT_FAILED = 1

@@ -28,13 +28,7 @@ from oracle.cli.common import (
 )
 from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.shader_checks.registry import CHECKS, GROUPS, select
-from oracle.verdicts.fail_fast import Step, pipeline
-from oracle.verdicts.shader_battery import BatteryRun, ShaderCheckResult
-from oracle.verdicts.shader_order import load_rows as load_check_rows
-from oracle.verdicts.stress import BATTERY_ALPHA as STRESS_ALPHA
-from oracle.verdicts.stress import CaseOutcome
-from oracle.verdicts.stress_shader import run_shader_cases
-from oracle.verdicts.validate import (
+from oracle.verdicts.image.validate import (
     SCENE_CAP_SECONDS,
     SUITE_ALPHA,
     SceneReport,
@@ -44,8 +38,14 @@ from oracle.verdicts.validate import (
     validate_scenes,
     write_maps,
 )
-from oracle.verdicts.validate_order import ORDER_FILE
-from oracle.verdicts.validate_order import load_rows as load_scene_rows
+from oracle.verdicts.order.check_order import load_rows as load_check_rows
+from oracle.verdicts.order.scene_order import ORDER_FILE
+from oracle.verdicts.order.scene_order import load_rows as load_scene_rows
+from oracle.verdicts.order.sequence import Step, pipeline
+from oracle.verdicts.shader_battery import BatteryRun, ShaderCheckResult
+from oracle.verdicts.stress.battery import BATTERY_ALPHA as STRESS_ALPHA
+from oracle.verdicts.stress.battery import CaseOutcome
+from oracle.verdicts.stress.shader_cases import run_shader_cases
 from scenes import load_scene
 from scenes.errors import InputError
 from scenes.settings import MAX_BOUNCES, MAX_SEED
@@ -90,7 +90,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--fail-fast", action="store_true",
                    help="stop at the first failure, trying first what catches most catalogue "
                         f"defects per second ({ORDER_FILE.name}; with --shader-dir the "
-                        "battery's stopping forms interleaved by shader_order.json, then the "
+                        "battery's stopping forms interleaved by check_order.json, then the "
                         "full battery, then the stress cases); without it everything is judged")
     p.add_argument("--alpha", type=float, default=SUITE_ALPHA,
                    help=f"family-wise false-alarm level over all scenes (default {SUITE_ALPHA})")

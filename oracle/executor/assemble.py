@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
+from engines.replicates import ReplicateResult
 from oracle.executor.jobs import PassConfig, ReplicateBatch, ReplicateJob
 from oracle.executor.provenance import Provenance
-from oracle.stats.replicates import ReplicateResult
 from scenes.settings import RenderSettings
 
 

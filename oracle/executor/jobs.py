@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from engines.replicates import replicate_seed
 from oracle.executor.provenance import Provenance, check, local
-from oracle.stats.replicates import replicate_seed
 from scenes import load_scene
 from scenes.settings import RenderSettings
 

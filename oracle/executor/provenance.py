@@ -10,7 +10,7 @@ from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
 
-PROJECT_PACKAGES = ("scenes", "vulkan_pt", "reference", "oracle", "vpt_common")
+PROJECT_PACKAGES = ("scenes", "engines", "vulkan_pt", "reference", "oracle", "vpt_common")
 SOURCE_SUFFIXES = {".py", ".glsl", ".h", ".cpp", ".comp", ".rgen", ".rchit", ".rahit", ".rmiss"}
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oracle.stats.replicates import ReplicateResult
+from engines.replicates import ReplicateResult
 from reference.ground_truth import _load_cached, store_reference
 
 SHAPE = (96, 128, 3)  # a write of ~2 MB takes long enough for the reader to land inside it

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from oracle.stats.replicates import replicate_seed
+from engines.replicates import replicate_seed
 from reference import ground_truth
 from reference.ground_truth import render_reference
 from scenes.errors import InputError

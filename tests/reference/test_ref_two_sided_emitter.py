@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from oracle.stats.image_test import compare_images
-from oracle.verdicts.validate import (
+from oracle.verdicts.image.validate import (
     SUITE_ALPHA,
     ValidateOptions,
     corpus,

@@ -14,9 +14,9 @@ from pathlib import Path
 import pytest
 
 from oracle.cli.main import main
-from oracle.verdicts import coverage as verdicts_coverage
-from oracle.verdicts.coverage import FEATURES, collect, validate_spec
-from oracle.verdicts.validate import corpus
+from oracle.verdicts.image import coverage as verdicts_coverage
+from oracle.verdicts.image.coverage import FEATURES, collect, validate_spec
+from oracle.verdicts.image.validate import corpus
 from scenes import gltf_loader
 from scenes import procedural as pg
 from scenes import textures as tx

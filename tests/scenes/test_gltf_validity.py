@@ -302,9 +302,9 @@ def test_valid_file_loads(what, make, check, tmp_path) -> None:
                          ids=[r[0] for r in VALID if not (isinstance(r[2], str)
                                                           and r[2].startswith("refused:"))])
 def test_valid_file_decodes_alike_in_trimesh(what, make, check, tmp_path) -> None:
-    """The second, independent decode (oracle/verdicts/cross_decode.py) of every valid file
+    """The second, independent decode (oracle/verdicts/loader/cross_decode.py) of every valid file
     agrees with the loader where trimesh decodes the feature."""
-    from oracle.verdicts.cross_decode import cross_decode
+    from oracle.verdicts.loader.cross_decode import cross_decode
 
     report = cross_decode(make(tmp_path))
     assert report.agrees, report.mismatches

@@ -1,5 +1,5 @@
 """The Rosetta convention scenes: Vulkan replicates against the closed forms of
-scenes/rosetta_closed_forms.py (oracle/verdicts/rosetta.py), at the set's level 1e-3 split by
+scenes/rosetta_closed_forms.py (oracle/verdicts/loader/rosetta.py), at the set's level 1e-3 split by
 Šidák over every panel and channel; and the companions, where a biased or a wrongly composed
 input must fail the same judge."""
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oracle.verdicts import rosetta
+from oracle.verdicts.loader import rosetta
 from scenes import rosetta_closed_forms as cf
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"

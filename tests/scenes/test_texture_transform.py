@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oracle.verdicts.loader_checks import run_check
+from oracle.verdicts.loader.checks import run_check
 from scenes import procedural as pg
 from scenes import rosetta_closed_forms as cf
 from scenes.gltf_builder import GltfBuilder, MaterialSpec

@@ -58,7 +58,7 @@ def test_clean_shaders_count_nothing(vk_context, cornell):
 def test_replicates_carry_the_counts_as_typed_fields(tmp_path, vk_context, cornell):
     """ReplicateResult.invalid_samples sums the shader's counts over the replicates (the mutant
     above, 2 replicates of 4 spp), and a summary's JSON reads back into the same type."""
-    from oracle.stats.replicates import InvalidSamples, ReplicateResult
+    from engines.replicates import InvalidSamples, ReplicateResult
     from vulkan_pt.replicates import render_replicates
 
     scene, manifest = cornell

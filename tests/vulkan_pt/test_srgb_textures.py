@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oracle.verdicts.validate import (
+from oracle.verdicts.image.validate import (
     SUITE_ALPHA,
     ValidateOptions,
     corpus,

@@ -12,8 +12,8 @@ import pytest
 from oracle.cli import calibrate, checks, chi2, converge, mutants, stress, validate
 from oracle.cli.report_steps import FULL, QUICK, QUICK_STRESS, STEPS, size
 from oracle.shader_checks.chi2_grid import full_grid, select
-from oracle.verdicts.stress_cases import CASES
-from oracle.verdicts.validate import SCENES_DIR
+from oracle.verdicts.image.validate import SCENES_DIR
+from oracle.verdicts.stress.cases import CASES
 from scenes import load_scene
 
 COMMANDS = {"validate": validate, "converge": converge, "calibrate": calibrate, "chi2": chi2,

@@ -1,6 +1,6 @@
 """`vpt validate --shader-dir DIR`: the image level, the shader battery and the stress cases a
 shader change can break, one exit code; with --fail-fast the battery's stopping forms run in
-the measured order (oracle/verdicts/shader_order.json), interleaved with the scenes, and the
+the measured order (oracle/verdicts/order/check_order.json), interleaved with the scenes, and the
 run stops at the first failure. Mutants from the catalogue; references in the session's
 verdict cache."""
 

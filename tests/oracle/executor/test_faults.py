@@ -8,9 +8,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oracle.executor.engines import DaskExecutor
+from oracle.executor.executors import DaskExecutor
 from oracle.executor.provenance import ProvenanceMismatchError
-from oracle.verdicts.validate import ValidateOptions, scene_alpha, validate_scene
+from oracle.verdicts.image.validate import ValidateOptions, scene_alpha, validate_scene
 from tests.helpers.executor import (
     MARKER_ENV,
     die_once,

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from oracle.executor.engines import DaskExecutor, JobError
+from oracle.executor.executors import DaskExecutor, JobError
 from oracle.executor.jobs import PassConfig, ReplicateJob
 from oracle.executor.provenance import Provenance
 from scenes.settings import RenderSettings

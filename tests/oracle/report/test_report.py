@@ -26,7 +26,7 @@ from oracle.cli.main import main
 from oracle.cli.report_steps import CHI2_SHOWN, QUICK, QUICK_STRESS, STEPS
 from oracle.report.data import resolve
 from oracle.report.html import fmt
-from oracle.verdicts.convergence import ConvergeConfig
+from oracle.verdicts.convergence.converge import ConvergeConfig
 from tests.helpers.paths import SCENES
 from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
 from vulkan_pt.harness.mutations import mutated_shader_dir

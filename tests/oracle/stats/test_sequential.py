@@ -23,7 +23,7 @@ from oracle.stats.sequential import (
     sequential_p_value,
     spent,
 )
-from oracle.verdicts.calibrate import clopper_pearson
+from oracle.verdicts.image.calibrate import clopper_pearson
 
 ALPHA = 0.05  # per synthetic scene: large enough that a rate is measurable in CI time
 SCENES = 1200
