@@ -1,4 +1,5 @@
-"""Which renderer paths the scene corpus reaches: FEATURES, each detected from the data.
+"""Which renderer paths the scene corpus reaches: SCENE_DATA_FEATURES, each detected from one
+scene's data.
 
 A detector sees one scene's ``SceneFacts``: the loaded model, its manifest, the glTF JSON (for
 what the model folds away, e.g. emissive strength), the specialization constants the Vulkan pass
@@ -207,7 +208,7 @@ def _vertex_colours(f: SceneFacts) -> bool:
     return any(f.scene.meshes[f.scene.instances[i].mesh].colors is not None for i in f.seen())
 
 
-FEATURES: list[Feature] = [
+SCENE_DATA_FEATURES: list[Feature] = [
     *(_spec(c, v) if not (v and c in _GAPS) else
       Feature(f"spec {c}=1", f"specialization constant {c} compiled as true",
               lambda f, c=c: f.spec[c], (f"spec:{c}=1",), gap=_GAPS[c])
@@ -402,13 +403,14 @@ def closed_form_manifests(folder: Path) -> list[Path]:
 
 
 def table(facts: Iterable[SceneFacts],
-          features: Sequence[Feature] = FEATURES) -> dict[str, list[str]]:
+          features: Sequence[Feature] = SCENE_DATA_FEATURES) -> dict[str, list[str]]:
     """feature name -> the scenes that reach it (in the order given)."""
     facts = list(facts)
     return {ft.name: [f.name for f in facts if ft.detect(f)] for ft in features}
 
 
-def uncovered(rows: dict[str, list[str]], features: Sequence[Feature] = FEATURES) -> list[str]:
+def uncovered(rows: dict[str, list[str]],
+              features: Sequence[Feature] = SCENE_DATA_FEATURES) -> list[str]:
     """Features without a scene that are not declared gaps: what CI fails on."""
     return [ft.name for ft in features if not rows[ft.name] and not ft.gap]
 
@@ -430,7 +432,7 @@ def _judged_by(ft: Feature) -> str:
 
 
 def markdown(rows: dict[str, list[str]], scenes: Sequence[str],
-             features: Sequence[Feature] = FEATURES,
+             features: Sequence[Feature] = SCENE_DATA_FEATURES,
              intro: tuple[str, str] = _INTRO) -> str:
     short = {s: f"s{k}" for k, s in enumerate(scenes)}
     lines = [intro[0], "", intro[1], "",
@@ -452,8 +454,8 @@ def markdown(rows: dict[str, list[str]], scenes: Sequence[str],
 
 
 def report(facts: Sequence[SceneFacts], closed: Sequence[SceneFacts],
-           features: Sequence[Feature] = FEATURES) -> tuple[str, dict[str, list[str]],
-                                                            dict[str, list[str]], list[str]]:
+           features: Sequence[Feature] = SCENE_DATA_FEATURES
+           ) -> tuple[str, dict[str, list[str]], dict[str, list[str]], list[str]]:
     """The whole `vpt coverage` page: the validate corpus's ``features`` (the caller may add
     rows this package cannot detect), then the loader's conventions in the closed-form scenes;
     with both tables and every uncovered row."""

@@ -1,5 +1,5 @@
-"""`vpt bench --compare`'s engine: per corpus scene, in one run and at the same settings, the
-Vulkan pass, its bare-traversal baseline and Mitsuba, each in its own worker process
+"""`vpt bench --compare`'s measuring code: per corpus scene, in one run and at the same settings,
+the Vulkan pass, its bare-traversal baseline and Mitsuba, each in its own worker process
 (oracle.bench.worker: its own peak memory and one-time costs), measured in interleaved rounds
 (Vulkan, bare, Mitsuba, then again) so that a busy neighbour on the machine weighs on all three
 alike; every round's figures are kept, not only their sum.

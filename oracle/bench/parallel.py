@@ -1,8 +1,8 @@
 """Both renderers at once, one core each, against one after the other on both cores: the wall
 time of K Vulkan and K Mitsuba replicates (what a `vpt validate` scene renders), measured with
-the benchmark's workers. lavapipe scales only 1.4-1.7x from one thread to two
-(shared/notes/lavapipe-rt.md), so splitting the cores between the two renderers may beat
-sharing them in turn.
+the benchmark's workers. lavapipe scales only about 1.3x from one thread to two
+(docs/performance.md), so splitting the cores between the two renderers may beat sharing them
+in turn.
 
     python -m oracle.bench.parallel cornell --size 64 --spp 64 --replicates 4 --rounds 2
 

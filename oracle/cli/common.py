@@ -1,5 +1,5 @@
 """Pieces the commands share: exit codes, scene options, scene + settings resolution from a
-manifest and flags, JSON output, optional dependencies, the replicate engine's options."""
+manifest and flags, JSON output, optional dependencies, the replicate executor's options."""
 
 from __future__ import annotations
 
@@ -46,8 +46,10 @@ def require(module: str, purpose: str) -> ModuleType:
         ) from exc
 
 
-def add_scene_options(p: argparse.ArgumentParser) -> None:
-    """Options every command that renders a scene shares (both renderers take them)."""
+def add_scene_options(p: argparse.ArgumentParser, *, seed_help: str) -> None:
+    """Options every command that renders a scene shares (both renderers take them).
+    ``seed_help`` says what this command's ``--seed`` seeds: one render, or the master seed its
+    replicates' seeds derive from (docs/design.md, "What --seed seeds")."""
     p.add_argument("scene", type=Path, help="glTF 2.0 file (.gltf/.glb) or a scenes/ manifest")
     p.add_argument("--env", type=Path,
                    help="lat-long environment map (.exr or .hdr), or constant[:R[,G,B]] for a "
@@ -60,16 +62,14 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-bounces", type=int,
                    help="surface vertices that gather light (default: manifest, else "
                         f"{DEFAULT_MAX_BOUNCES})")
-    p.add_argument(
-        "--seed", type=int, default=0, help="render seed (replicates use distinct seeds)"
-    )
+    p.add_argument("--seed", type=int, default=0, help=seed_help)
     p.add_argument("--strict", action="store_true", help="unsupported glTF features are errors")
 
 
 MAX_WORKERS = 256
 # tcp://, tls:// or no scheme; a host name, IPv4 or [IPv6]; a port
 _ADDRESS = re.compile(r"^(?:(?:tcp|tls)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):\d{1,5}$")
-_opened: list[Any] = []  # engines this process started or connected, closed by close_executors
+_opened: list[Any] = []  # executors this process started or connected, closed by close_executors
 
 
 def add_executor_options(p: argparse.ArgumentParser) -> None:
@@ -96,7 +96,7 @@ def check_executor_options(args: argparse.Namespace) -> None:
 
 def open_executor(args: argparse.Namespace, context: Any = None,
                   device: str = "lavapipe") -> Any:
-    """The engine the options name, or None (this process); closed by close_executors. An
+    """The executor the options name, or None (this process); closed by close_executors. An
     address nobody answers at is bad input."""
     check_executor_options(args)
     address, workers = getattr(args, "cluster", None), getattr(args, "workers", None)
@@ -114,7 +114,7 @@ def open_executor(args: argparse.Namespace, context: Any = None,
 
 
 def executor_args(args: argparse.Namespace, executor: Any) -> list[str]:
-    """The options that send a sub-command's replicates to the same engine (report's steps):
+    """The options that send a sub-command's replicates to the same executor (report's steps):
     the address of the cluster given or started, none for this process."""
     if executor is None:
         return []
@@ -122,7 +122,7 @@ def executor_args(args: argparse.Namespace, executor: Any) -> list[str]:
 
 
 def close_executors(keep: int = 0) -> None:
-    """Close the engines opened since the first ``keep`` (all by default)."""
+    """Close the executors opened since the first ``keep`` (all by default)."""
     while len(_opened) > keep:
         _opened.pop().close()
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from oracle.cli.common import write_json
 from oracle.cli.output_paths import check_output_file
-from oracle.verdicts.image.coverage import FEATURES, collect
+from oracle.verdicts.image.coverage import COVERAGE_TABLE_FEATURES, collect
 from oracle.verdicts.image.validate import SCENES_DIR
 from scenes.coverage import closed_form_manifests, report
 from vpt_common.atomic_write import write_text_atomic
@@ -44,14 +44,15 @@ def run(args: argparse.Namespace) -> int:
     scenes = [f.name for f in facts]
     # ...and the loader's conventions, reached by the closed-form scenes (not validated).
     text, rows, convention_rows, missing = report(
-        facts, collect(closed_form_manifests(SCENES_DIR)), FEATURES)
+        facts, collect(closed_form_manifests(SCENES_DIR)), COVERAGE_TABLE_FEATURES)
     print(text, end="")
     if args.markdown is not None:
         write_text_atomic(args.markdown, text)
     if args.json is not None:
         write_json(args.json, {"scenes": scenes, "features": rows, "uncovered": missing,
                                "conventions": convention_rows,
-                               "gaps": {ft.name: ft.gap for ft in FEATURES if ft.gap}})
+                               "gaps": {ft.name: ft.gap for ft in COVERAGE_TABLE_FEATURES
+                                        if ft.gap}})
     if missing:
         print(f"vpt coverage: {len(missing)} feature(s) without a scene: {', '.join(missing)}")
     return EXIT_UNCOVERED if missing else 0

@@ -25,7 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "gltf_pbr plugin (vpt reference)."
         ),
     )
-    add_scene_options(exp)
+    add_scene_options(exp, seed_help="the seed of the one render the XML describes (its "
+                      "sampler's seed; default 0)")
     exp.add_argument("-o", "--output", type=Path, required=True, help="output directory")
     exp.set_defaults(handler=run_export)
 
@@ -38,7 +39,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             " Results are cached under $VPT_CACHE_DIR/reference (default ~/.cache/vpt)."
         ),
     )
-    add_scene_options(ref)
+    add_scene_options(ref, seed_help="master seed of the K replicates: replicate k renders "
+                      "with Mitsuba seed (SEED * 1000003 + k) mod 2^32 (default 0)")
     ref.add_argument(
         "--spp", type=int,
         help=f"samples per pixel per replicate (default: manifest, else {DEFAULT_SPP})",

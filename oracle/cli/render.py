@@ -26,7 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="render a scene with the Vulkan path tracer",
         description="Render a scene with the Vulkan ray-tracing reference view.",
     )
-    add_scene_options(p)
+    add_scene_options(p, seed_help="the seed of this one render: the Sobol sampler's "
+                      "per-render shift, or the PCG hash's key (default 0)")
     p.add_argument("--spp", type=int,
                    help=f"samples per pixel (default: manifest, else {DEFAULT_SPP})")
     p.add_argument(

@@ -35,7 +35,7 @@ from oracle.verdicts.image.validate import SCENES_DIR, corpus
 from scenes import load_scene
 from scenes.errors import InputError
 
-ENGINE_STEPS = ("validate", "calibrate", "stress", "mutants")  # take --cluster
+EXECUTOR_STEPS = ("validate", "calibrate", "stress", "mutants")  # take --cluster
 STAMP = "steps.json"
 TIMINGS = "seconds"  # steps.json's entry for each step's wall and CPU seconds
 
@@ -104,7 +104,7 @@ def _commands(args: argparse.Namespace, scenes: list[Path]) -> dict[str, list[st
 
 def _vpt(argv: list[str]) -> int:
     """One step, parsed as `vpt` parses it; its errors propagate to `vpt report`'s handler
-    (one line, exit 2 or 3), so a failed step stops the report. The engines it opens are
+    (one line, exit 2 or 3), so a failed step stops the report. The executors it opens are
     closed when it ends."""
     parser = argparse.ArgumentParser(prog="vpt")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -165,9 +165,9 @@ def run(args: argparse.Namespace) -> int:
     args.output.mkdir(parents=True, exist_ok=True)
 
     commands = _commands(args, scenes)
-    # one engine for every step that renders replicates (not part of a step's stamp: where the
+    # one executor for every step that renders replicates (not part of a step's stamp: where the
     # replicates ran does not change its output)
-    engine = executor_args(args, open_executor(args))
+    executor_opts = executor_args(args, open_executor(args))
     stamps = {} if args.fresh else _stamps(args.output)
     timings = {} if args.fresh else stamps.pop(TIMINGS, {})
     codes: dict[str, int] = {}
@@ -180,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
         target.unlink(missing_ok=True)  # a failed step must not leave a stale file behind
         # 1 (a failed verdict) is reported, not fatal
         codes[step], timings[step] = _timed(commands[step]
-                                            + (engine if step in ENGINE_STEPS else []))
+                                            + (executor_opts if step in EXECUTOR_STEPS else []))
         print(f"vpt report: {step}: {timings[step]['wall_s']:.1f} s wall, "
               f"{timings[step]['cpu_s']:.1f} s CPU", flush=True)
         stamps[step] = commands[step]

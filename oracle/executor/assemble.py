@@ -1,6 +1,6 @@
 """Replicate batches back into the one result type: stacked in replicate order and reduced by the
 same code the one-process loops use, so the moments (and every statistic after them) are bit
-for bit those of a run without an engine."""
+for bit those of a run without an executor."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
-"""Engines that run replicate jobs: in this process, one after the other (the default, what a
-verdict did before there were engines), or on a Dask distributed cluster — one the user points
+"""Executors that run replicate jobs: in this process, one after the other (the default, what a
+verdict did before there were executors), or on a Dask distributed cluster — one the user points
 at (``--cluster ADDRESS``) or a local one started for the run (``--workers N``).
 
 Both stream results back as jobs finish and can cancel jobs not yet finished (a scene whose

@@ -1,3 +1,3 @@
-"""The statistics core: replicate seeds and moments, the one replicate-result type both renderers
-return, multiple-testing corrections, Welch tests, chi-square and the three-level image test; it
-imports nothing of the project."""
+"""The statistics core: multiple-testing corrections, Welch tests, one-sample tests against closed
+forms, chi-square, the three-level image test and its sequential looks; it imports nothing of the
+project (the replicate seeds and result type are engines.replicates)."""

@@ -1,6 +1,6 @@
 """The one result type of every check that is not an image comparison: the shader-level checks
-(oracle/shader_checks) and the stress battery's Vulkan-only checks (oracle/verdicts/
-stress/checks.py)."""
+(oracle/shader_checks) and the stress battery's Vulkan-only checks
+(oracle/verdicts/stress/checks.py)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Multiple-testing corrections: the one definition of Šidák and Holm every verdict uses."""
+"""Multiple-testing corrections: the one definition of Šidák, Holm and Benjamini–Hochberg every
+verdict uses."""
 
 from __future__ import annotations
 
@@ -37,3 +38,21 @@ def holm(p_values: Sequence[float], alpha: float) -> np.ndarray:
             break
         reject[i] = True
     return reject
+
+
+def benjamini_hochberg(p_values: np.ndarray) -> np.ndarray:
+    """BH-adjusted p-values (q-values), same shape. Rejecting q <= alpha controls the false
+    discovery rate at alpha; when every null is true (an unbiased renderer) that is the
+    probability of any rejection, so min(q) is a valid family p-value for 'no pixel is biased'
+    (independent or positively dependent tests, as neighbouring pixels are)."""
+    p = np.asarray(p_values, dtype=np.float64)
+    flat = p.reshape(-1)
+    m = flat.size
+    if m == 0:
+        return p.copy()
+    order = np.argsort(flat)
+    scaled = flat[order] * m / np.arange(1, m + 1)
+    q_sorted = np.minimum.accumulate(scaled[::-1])[::-1]
+    q = np.empty(m)
+    q[order] = np.minimum(q_sorted, 1.0)
+    return q.reshape(p.shape)

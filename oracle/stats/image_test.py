@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from oracle.stats.corrections import sidak, sidak_combine
-from oracle.stats.welch import WelchResult, benjamini_hochberg, tile_means, welch
+from oracle.stats.corrections import benjamini_hochberg, sidak, sidak_combine
+from oracle.stats.welch import WelchResult, tile_means, welch
 
 TILE = 16
 LEVELS = ("image", "tile", "pixel")

@@ -22,8 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from oracle.stats.corrections import sidak_combine
-from oracle.stats.welch import benjamini_hochberg
+from oracle.stats.corrections import benjamini_hochberg, sidak_combine
 
 KINDS = ("equal", "at_most")
 

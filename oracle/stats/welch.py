@@ -68,24 +68,6 @@ def welch(a: np.ndarray, b: np.ndarray) -> WelchResult:
     return WelchResult(diff=diff, se=se, dof=dof, t=t, p=p, mean_b=mb, noisy=(va + vb) > 0)
 
 
-def benjamini_hochberg(p_values: np.ndarray) -> np.ndarray:
-    """BH-adjusted p-values (q-values), same shape. Rejecting q <= alpha controls the false
-    discovery rate at alpha; when every null is true (an unbiased renderer) that is the
-    probability of any rejection, so min(q) is a valid family p-value for 'no pixel is biased'
-    (independent or positively dependent tests, as neighbouring pixels are)."""
-    p = np.asarray(p_values, dtype=np.float64)
-    flat = p.reshape(-1)
-    m = flat.size
-    if m == 0:
-        return p.copy()
-    order = np.argsort(flat)
-    scaled = flat[order] * m / np.arange(1, m + 1)
-    q_sorted = np.minimum.accumulate(scaled[::-1])[::-1]
-    q = np.empty(m)
-    q[order] = np.minimum(q_sorted, 1.0)
-    return q.reshape(p.shape)
-
-
 def tile_means(images: np.ndarray, tile: int) -> np.ndarray:
     """(K, H, W, C) -> (K, ceil(H/tile), ceil(W/tile), C): each replicate's mean over each tile
     (edge tiles average the pixels they have)."""

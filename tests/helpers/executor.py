@@ -1,4 +1,4 @@
-"""Test doubles for the replicate engine: task functions a Dask worker calls in place of
+"""Test doubles for the replicate executor: task functions a Dask worker calls in place of
 run_job (they die or hang on their first call, or report where they ran), and a corpus scene
 shrunk to a budget a test can render in seconds."""
 

@@ -15,7 +15,7 @@ import pytest
 
 from oracle.cli.main import main
 from oracle.verdicts.image import coverage as verdicts_coverage
-from oracle.verdicts.image.coverage import FEATURES, collect, validate_spec
+from oracle.verdicts.image.coverage import COVERAGE_TABLE_FEATURES, collect, validate_spec
 from oracle.verdicts.image.validate import corpus
 from scenes import gltf_loader
 from scenes import procedural as pg
@@ -46,17 +46,17 @@ def facts():
 
 
 def test_every_feature_has_a_validate_scene(facts):
-    rows = table(facts, FEATURES)
+    rows = table(facts, COVERAGE_TABLE_FEATURES)
     assert {f.name for f in facts} == {p.stem for p in corpus()}
-    assert uncovered(rows, FEATURES) == [], \
+    assert uncovered(rows, COVERAGE_TABLE_FEATURES) == [], \
         "features without a validate scene (add one to scenes/corpus.py)"
     # A declared gap that a scene now reaches is stale: drop the gap.
-    assert [ft.name for ft in FEATURES if ft.gap and rows[ft.name]] == []
+    assert [ft.name for ft in COVERAGE_TABLE_FEATURES if ft.gap and rows[ft.name]] == []
 
 
 def test_committed_table_is_current(facts):
     closed = collect(closed_form_manifests(Path(gltf_loader.__file__).parent))
-    text = report(facts, closed, FEATURES)[0]
+    text = report(facts, closed, COVERAGE_TABLE_FEATURES)[0]
     assert (ROOT / "docs" / "coverage.md").read_text() == text, \
         "docs/coverage.md is stale: vpt coverage --markdown docs/coverage.md"
 
@@ -75,7 +75,7 @@ def test_every_loader_and_pass_option_has_a_feature():
               | {f"wrap:{m}" for m in gltf_loader._WRAP_MODES}
               | {f"ext:{e}" for e in gltf_loader.SUPPORTED_EXTENSIONS}
               | {f"spec:{c}={v}" for c in constants for v in (0, 1)})
-    covered = {key for ft in FEATURES for key in ft.covers}
+    covered = {key for ft in COVERAGE_TABLE_FEATURES for key in ft.covers}
     assert wanted - covered == set()
 
 
@@ -109,8 +109,8 @@ def _hand_built(out: Path) -> Path:
 
 
 def test_detectors_find_what_a_hand_built_scene_holds(tmp_path):
-    found = {ft.name for ft in FEATURES if ft.detect(scene_facts(_hand_built(tmp_path),
-                                                                 validate_spec))}
+    hand_built = scene_facts(_hand_built(tmp_path), validate_spec)
+    found = {ft.name for ft in COVERAGE_TABLE_FEATURES if ft.detect(hand_built)}
     assert found == {
         "spec HAS_ENV=0", "spec ENV_NEE=0", "spec HAS_LIGHTS=1", "spec HAS_TEXTURES=1",
         "spec HAS_ALPHA=1", "spec USE_PCG=0", "spec WRITE_AUX=0", "spec HAS_NORMAL_TEXTURES=1",

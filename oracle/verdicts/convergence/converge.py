@@ -1,4 +1,4 @@
-"""`vpt converge`'s engine: per scene, error against run time and sample count for the Vulkan
+"""`vpt converge`'s verdict code: per scene, error against run time and sample count for the Vulkan
 pass (raw and OIDN-denoised, Sobol and PCG) and Mitsuba, each at doubling sample counts with
 independent replicates, against a high-sample Mitsuba reference; equal-time images; the firefly
 clamp's bias against its threshold. Everything in linear radiance

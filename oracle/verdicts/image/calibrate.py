@@ -1,5 +1,5 @@
-"""`vpt calibrate`'s engine: the image verdict run A/A — a renderer against itself with disjoint
-master seeds — so that its stated false-alarm level is measured, not assumed.
+"""`vpt calibrate`'s verdict code: the image verdict run A/A — a renderer against itself with
+disjoint master seeds — so that its stated false-alarm level is measured, not assumed.
 
 Per scene and renderer, ``pairs`` A/A comparisons at the scene's validate budget (times
 ``scale``), each judged by the same sequential test `vpt validate` runs (the looks on prefixes

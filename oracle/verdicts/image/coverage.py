@@ -12,8 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from oracle.verdicts.image.validate import MASTER_SEED, corpus
-from scenes.coverage import FEATURES as SCENE_FEATURES
-from scenes.coverage import Feature, SceneFacts, scene_facts
+from scenes.coverage import SCENE_DATA_FEATURES, Feature, SceneFacts, scene_facts
 from scenes.manifest import Manifest
 from scenes.model import Scene
 from scenes.settings import RenderSettings
@@ -75,4 +74,5 @@ LOOP_FEATURES: list[Feature] = [
             f"{LARGE_EXTENT:g} units (shadow and bounce rays travel that far)",
             lambda f: scene_extent(f) > LARGE_EXTENT),
 ]
-FEATURES: list[Feature] = [*SCENE_FEATURES, *LOOP_FEATURES]
+# Every row of `vpt coverage`'s table: what the scene data shows, then the loop counts
+COVERAGE_TABLE_FEATURES: list[Feature] = [*SCENE_DATA_FEATURES, *LOOP_FEATURES]

@@ -1,4 +1,4 @@
-"""`vpt mutants`' engine: every image-level catalogue entry run through `vpt validate` on the
+"""`vpt mutants`' verdict code: every image-level catalogue entry run through `vpt validate` on the
 scenes it names, at the CI scene level; the defect is caught on the first scene that fails.
 Loader entries run through the loader checks they name (below).
 The clean shaders are validated the same way on every scene the catalogue names, so a pass of

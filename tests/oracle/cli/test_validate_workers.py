@@ -1,6 +1,6 @@
 """`vpt validate --workers 2` (a local Dask cluster) gives the verdict of `vpt validate` bit for
 bit: the same seeds, p-values, looks and figures in the JSON, only timings and worker names
-differing. And the engine options' bad input: one line, exit 2, before anything renders."""
+differing. And the executor options' bad input: one line, exit 2, before anything renders."""
 
 from __future__ import annotations
 
@@ -46,7 +46,7 @@ def test_validate_with_two_workers_gives_the_same_json(tmp_path, capsys):
     (["--cluster", "no-port-here"], "not a scheduler address"),
     (["--cluster", "tcp://127.0.0.1:1", "--workers", "2"], "not allowed with argument"),
 ])
-def test_engine_options_bad_input_is_one_line_and_exit_2(args, message, capsys):
+def test_executor_options_bad_input_is_one_line_and_exit_2(args, message, capsys):
     with pytest.raises(SystemExit) as info:
         code = main(["validate", *args])
         raise SystemExit(code)

@@ -1,4 +1,4 @@
-"""Faults of the replicate engine on a local Dask cluster over loopback: a worker that dies
+"""Faults of the replicate executor on a local Dask cluster over loopback: a worker that dies
 mid-job or hangs is replaced and its job rendered elsewhere, with the verdict unchanged bit for
 bit; a worker built from other sources refuses its job with one line. The verdict is compared
 with the one-process run of the same scene (master seed 1, tiny budget)."""

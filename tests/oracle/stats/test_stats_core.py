@@ -10,9 +10,9 @@ import pytest
 from scipy import stats
 
 from engines.replicates import ReplicateResult, replicate_seed, replicate_seeds
-from oracle.stats.corrections import holm, sidak, sidak_combine
+from oracle.stats.corrections import benjamini_hochberg, holm, sidak, sidak_combine
 from oracle.stats.image_test import TILE, compare_images, pilot_weights
-from oracle.stats.welch import REL_PRECISION, benjamini_hochberg, tile_means, welch
+from oracle.stats.welch import REL_PRECISION, tile_means, welch
 
 K, H, W, C = 16, 32, 32, 3
 

@@ -1,4 +1,4 @@
-"""A scene that rejects at an early look stops there on any engine: the same looks and verdict
+"""A scene that rejects at an early look stops there on any executor: the same looks and verdict
 in this process and on a two-worker local cluster, its later looks' jobs cancelled (in this
 process never rendered). The scene is made biased on purpose: the firefly clamp far below its
 radiance. Master seed 1, tiny budget."""
@@ -27,7 +27,7 @@ def ctx():
 
 
 class CountingExecutor(LocalExecutor):
-    """This process's engine, counting the jobs it rendered."""
+    """This process's executor, counting the jobs it rendered."""
 
     rendered: int = 0
 
@@ -48,7 +48,7 @@ def _pending_after_cancel(client, wait_s: float = 10.0) -> int:
         time.sleep(0.1)
 
 
-def test_a_rejecting_scene_stops_early_on_every_engine(ctx, tmp_path):
+def test_a_rejecting_scene_stops_early_on_every_executor(ctx, tmp_path):
     scenes = [small_manifest(tmp_path, name) for name in ("two_suns", "far_shadow")]
     opts = ValidateOptions(max_clamp=0.05, cache_dir=tmp_path / "cache")
     here = CountingExecutor(context=ctx)

@@ -9,8 +9,8 @@ references and the blue-noise table, and Mesa's shader cache off); ``--warm-shad
 them. Prints a row per entry and the median; ``--json`` keeps every figure with the machine's
 load average beside them (a shared machine inflates every time).
 
-    python -m oracle.bench.fail_fast --json docs/figures/fail_fast.json
-    python -m oracle.bench.fail_fast --every 4 --json out/sample.json   # a deterministic sample
+    python -m oracle.bench.time_to_exit --json docs/figures/fail_fast.json
+    python -m oracle.bench.time_to_exit --every 4 --json out/sample.json  # a deterministic sample
 """
 
 from __future__ import annotations
@@ -37,7 +37,9 @@ TARGET_MEDIAN_SECONDS = 15.0
 
 
 @dataclass
-class FailFastTime:
+class ExitTime:
+    """One catalogue entry's run: its exit code, seconds to exit and where it stopped."""
+
     name: str
     level: str  # "image" or "shader"
     fail_fast: bool
@@ -77,7 +79,7 @@ def cold_environment(cache: Path) -> dict[str, str]:
 
 
 def time_entry(level: str, m: Mutation, fail_fast: bool = True, timeout: float = 3600.0,
-               extra: list[str] | None = None, cold: bool = True) -> FailFastTime:
+               extra: list[str] | None = None, cold: bool = True) -> ExitTime:
     """One entry: `vpt validate --shader-dir MUTANT [--fail-fast] --json` in a new process."""
     with mutated_shader_dir(m) as shaders, tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "v.json"
@@ -94,11 +96,11 @@ def time_entry(level: str, m: Mutation, fail_fast: bool = True, timeout: float =
             code, note = -1, [f"still running after {timeout:g} s"]
         seconds = time.perf_counter() - t0
         stopped, steps = _stopped_at(json.loads(out.read_text())) if out.is_file() else (None, 0)
-    return FailFastTime(m.name, level, fail_fast, code, round(seconds, 2), stopped, steps,
-                        round(load, 2), "" if code == 1 else note[0][-300:])
+    return ExitTime(m.name, level, fail_fast, code, round(seconds, 2), stopped, steps,
+                    round(load, 2), "" if code == 1 else note[0][-300:])
 
 
-def summary(rows: list[FailFastTime]) -> dict[str, Any]:
+def summary(rows: list[ExitTime]) -> dict[str, Any]:
     caught = [r.seconds for r in rows if r.exit_code == 1]
     return {"entries": len(rows), "exit_1": len(caught),
             "median_seconds": statistics.median(r.seconds for r in rows) if rows else None,
@@ -108,7 +110,7 @@ def summary(rows: list[FailFastTime]) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m oracle.bench.fail_fast",
+    p = argparse.ArgumentParser(prog="python -m oracle.bench.time_to_exit",
                                 description=__doc__.split("\n\n")[0])
     p.add_argument("--only", nargs="+", metavar="NAME", help="these catalogue entries only")
     p.add_argument("--every", type=int, default=1, metavar="K",
@@ -131,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
         p.error("--every must be >= 1")
     chosen = [(lv, m) for i, (lv, m) in enumerate(entries)
               if (args.only is None or m.name in args.only) and i % args.every == 0]
-    rows: list[FailFastTime] = []
+    rows: list[ExitTime] = []
     for level, m in tqdm(chosen, desc="catalogue", file=sys.stderr):
         for ff in (True, False) if args.without else (True,):
             r = time_entry(level, m, ff, args.timeout, cold=not args.warm_shaders)
@@ -148,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({
-            "command": "python -m oracle.bench.fail_fast " + " ".join(argv or sys.argv[1:]),
+            "command": "python -m oracle.bench.time_to_exit " + " ".join(argv or sys.argv[1:]),
             "cores": os.cpu_count(), "cold_shaders": not args.warm_shaders, "summary": s,
             "summary_without": summary([r for r in rows if not r.fail_fast]) if args.without
             else None, "not_run": not_run, "rows": [asdict(r) for r in rows]}, indent=1) + "\n")

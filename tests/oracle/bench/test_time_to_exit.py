@@ -1,8 +1,8 @@
-"""The fail-fast benchmark's cold start: what a first run on a new shader directory has."""
+"""The time-to-exit benchmark's cold start: what a first run on a new shader directory has."""
 
 from __future__ import annotations
 
-from oracle.bench.fail_fast import catalogue, cold_environment
+from oracle.bench.time_to_exit import catalogue, cold_environment
 
 
 def test_cold_environment_keeps_references_and_drops_compiled_shaders(tmp_path, monkeypatch):
