@@ -17,17 +17,17 @@ from pathlib import Path
 
 from oracle.cli.common import add_executor_options, open_executor, require, write_json
 from oracle.cli.output_paths import check_output_file
+from oracle.stats.levels import LEVELS
 from oracle.verdicts.image.calibrate import (
     Calibration,
     calibrate_scene,
     clopper_pearson,
     pairs_to_show,
 )
-from oracle.verdicts.image.validate import SUITE_ALPHA, ValidateOptions, corpus
+from oracle.verdicts.image.validate import ValidateOptions, corpus
 from scenes import load_scene
 from scenes.errors import InputError
 
-KS_LEVEL = 1e-3
 SUITE_TARGET = 1 / 200  # the suite false-alarm rate the calibration must be able to show
 
 
@@ -49,11 +49,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--renderer", choices=("vulkan", "mitsuba", "both"), default="both")
     p.add_argument("--scale", type=float, default=1.0,
                    help="multiplies both sides' spp of the validate budget (default 1)")
-    p.add_argument("--alpha", type=float, default=SUITE_ALPHA,
-                   help=f"the suite level whose scene shares are calibrated ({SUITE_ALPHA})")
+    p.add_argument("--alpha", type=float, default=LEVELS["image"].alpha,
+                   help="the suite level whose scene shares are calibrated "
+                        f"({LEVELS['image'].alpha})")
     p.add_argument("--seed", type=int, default=0, help="calibration master seed offset")
-    p.add_argument("--ks-level", type=float, default=KS_LEVEL,
-                   help=f"uniformity is rejected below this KS p-value (default {KS_LEVEL})")
+    p.add_argument("--ks-level", type=float, default=LEVELS["calibration_ks"].alpha,
+                   help="uniformity is rejected below this KS p-value (default "
+                        f"{LEVELS['calibration_ks'].alpha})")
     p.add_argument("--device", choices=("lavapipe", "gpu"), default="lavapipe",
                    help="the pass's device (gpu: the reference on Mitsuba's CUDA variant unless "
                         "$VPT_MITSUBA_VARIANT names another)")

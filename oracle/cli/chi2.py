@@ -2,9 +2,10 @@
 the same code as the shader battery and its CI tests (oracle/shader_checks/chi2_grid.py).
 
 With no filter it runs the whole grid. The Šidák correction always spans the whole grid (185
-points at family level 0.01, unless --alpha), so a filtered run judges its points exactly as
-the full run would. Exit status 1 if any point fails; its observed / expected / difference
-tables go to --dump-dir (and those of the --keep-tables points, passing or not).
+points at the family level of `vpt levels`' chi2_grid row, unless --alpha), so a filtered run
+judges its points exactly as the full run would. Exit status 1 if any point fails; its
+observed / expected / difference tables go to --dump-dir (and those of the --keep-tables
+points, passing or not).
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from oracle.cli.common import check_shader_dir
 from oracle.cli.limits import MAX_CHI2_SAMPLES, MIN_CHI2_SAMPLES, check_int
 from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.shader_checks.chi2_grid import (
-    ALPHA,
     COLOURS,
     GridConfig,
     PointResult,
@@ -26,6 +26,7 @@ from oracle.shader_checks.chi2_grid import (
     run_grid,
     select,
 )
+from oracle.stats.levels import LEVELS
 from scenes.errors import InputError
 from vpt_common.atomic_write import write_text_atomic
 
@@ -46,8 +47,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="only this base colour (combined lobe)")
     p.add_argument("--samples", type=int, default=GridConfig.samples,
                    help=f"samples per point (default {GridConfig.samples})")
-    p.add_argument("--alpha", type=float, default=ALPHA,
-                   help=f"family-wise significance level over the whole grid (default {ALPHA})")
+    p.add_argument("--alpha", type=float, default=LEVELS["chi2_grid"].alpha,
+                   help="family-wise significance level over the whole grid (default "
+                        f"{LEVELS['chi2_grid'].alpha})")
     p.add_argument("--json", type=Path, help="write one record per test point")
     p.add_argument("--dump-dir", type=Path, default=Path("chi2_failures"),
                    help="where failing points' tables go (default ./chi2_failures)")

@@ -21,6 +21,7 @@ from oracle.cli import (
     chi2,
     converge,
     coverage,
+    levels,
     mitsuba,
     mutants,
     render,
@@ -41,7 +42,7 @@ from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError
 
 COMMANDS = (render, bench, chi2, checks, mitsuba, validate, calibrate, mutants, coverage,
-            converge, report, stress)
+            converge, report, stress, levels)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):

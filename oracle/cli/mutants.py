@@ -19,6 +19,7 @@ from typing import Any
 
 from oracle.cli.common import add_executor_options, open_executor, require, write_json
 from oracle.cli.output_paths import check_output_file
+from oracle.stats.levels import LEVELS
 from oracle.verdicts.image.mutants import (
     MutantResult,
     loader_clean,
@@ -27,7 +28,7 @@ from oracle.verdicts.image.mutants import (
     scenes_of,
     validate_clean,
 )
-from oracle.verdicts.image.validate import SUITE_ALPHA, ValidateOptions, corpus, scene_alpha
+from oracle.verdicts.image.validate import ValidateOptions, corpus, scene_alpha
 from oracle.verdicts.loader.catalogue import LOADER_MUTATIONS
 from oracle.verdicts.shader_battery import run_battery
 from scenes.errors import InputError
@@ -96,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
     clean: dict[str, Any] = {}
     if args.level in ("image", "both"):
         context = open_context("lavapipe")
-        alpha = scene_alpha(SUITE_ALPHA, len(corpus()))
+        alpha = scene_alpha(LEVELS["image"].alpha, len(corpus()))
         opts = ValidateOptions(executor=open_executor(args, context))
         chosen = tuple(m for m in IMAGE_MUTATIONS if names is None or m.name in names)
         clean["image"] = validate_clean(scenes_of(chosen), alpha, opts, context)

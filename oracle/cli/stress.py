@@ -28,8 +28,8 @@ from oracle.cli.common import (
 )
 from oracle.cli.limits import check_finite
 from oracle.cli.output_paths import check_output_file, check_output_folder
+from oracle.stats.levels import LEVELS
 from oracle.verdicts.stress.battery import (
-    BATTERY_ALPHA,
     CaseOutcome,
     per_test_alpha,
     provenance,
@@ -52,8 +52,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--list", action="store_true", help="list the cases and exit")
     p.add_argument("--quick", action="store_true",
                    help="the representative part CI runs (the pytest marker 'stress')")
-    p.add_argument("--alpha", type=float, default=BATTERY_ALPHA,
-                   help=f"family-wise level over the run's tests (default {BATTERY_ALPHA})")
+    p.add_argument("--alpha", type=float, default=LEVELS["stress"].alpha,
+                   help="family-wise level over the run's tests (default "
+                        f"{LEVELS['stress'].alpha}; `vpt levels` lists every family's)")
     p.add_argument("--shader-dir", type=Path, help="stress these shaders (default: built-in)")
     add_executor_options(p)
     p.set_defaults(handler=run)

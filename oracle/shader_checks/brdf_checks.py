@@ -27,6 +27,7 @@ from oracle.shader_checks.chi2_grid import (
 )
 from oracle.stats.checks import CheckResult
 from oracle.stats.corrections import sidak_z
+from oracle.stats.levels import LEVELS
 from vulkan_pt.harness.kernels import BrdfKernels, BrdfMaterial
 
 # float32 evaluation of the same expressions at the same inputs: a few ulps (the kernel and
@@ -37,7 +38,6 @@ WEIGHT_RTOL = 1e-4
 NORMALISATION_ATOL = 3e-4
 ALBEDO_RTOL = 3e-4
 ALBEDO_BOUND = 1.0 + 1e-3
-ALPHA = 0.01
 ALBEDO_MATERIALS = ((0.0, "white"), (0.0, "orange"), (0.0, "black"), (1.0, "white"),
                     (1.0, "orange"))
 
@@ -179,7 +179,7 @@ def albedo_bound(albedos: dict[GridPoint, np.ndarray]) -> CheckResult:
                        worst, {"failing": fails})
 
 
-def albedo_mc(results: list[PointResult], alpha: float = ALPHA,
+def albedo_mc(results: list[PointResult], alpha: float = LEVELS["brdf_albedo"].alpha,
               n_tests: int | None = None) -> CheckResult:
     """The sampler's mean weight against the quadrature albedo, per channel: z-test at a
     Šidák-corrected level (over ``n_tests`` points x 3 channels; default: the points given)

@@ -37,7 +37,8 @@ check (CoreBins): the fraction of samples within 100 lattice steps (6.9e-4 rad) 
 direction against the pdf's mass there, integrated on the fine domain; their shape is left to
 the pointwise checks, which hold at every point.
 
-One family-wise level ALPHA = 0.01 for the whole grid, Šidák-corrected over its 185 points.
+One family-wise level for the whole grid (``LEVELS["chi2_grid"]``, oracle/stats/levels.py),
+Šidák-corrected over its 185 points.
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ import numpy as np
 from oracle.shader_checks.lobe_domain import CellBins, CoreBins, LobeDomain
 from oracle.stats.chi2 import Chi2Result, dump_tables, pearson
 from oracle.stats.corrections import sidak
+from oracle.stats.levels import LEVELS
 from vulkan_pt.harness.kernels import BrdfKernels, BrdfMaterial
 
 ROUGHNESS = (1e-3, 0.01, 0.05, 0.2, 0.5, 1.0)
@@ -64,7 +66,6 @@ COLOURS = {
 }
 # (metallic, colour) of the combined-lobe points.
 CHI2_MATERIALS = ((0.0, "white"), (0.0, "orange"), (0.0, "black"), (0.0, "hot"), (1.0, "white"))
-ALPHA = 0.01
 ANISOTROPY_FLOOR = 0.01
 # float32 spacing of wi.x near -1: an angle of WI_ULP / cos(theta) in the plane of incidence.
 # Histogram cells must be RESOLUTION_MARGIN times coarser (see the module docstring).
@@ -134,7 +135,7 @@ class GridConfig:
     n_s: int = 40
     n_g: int = 64
     order: int = 4
-    alpha: float = ALPHA
+    alpha: float = LEVELS["chi2_grid"].alpha
     n_tests: int | None = None  # Šidák family size; None: the number of points run
     dump_dir: Path | None = None  # failing points' tables go here
     keep_tables: frozenset[str] = frozenset()  # keys of points whose tables are kept anyway

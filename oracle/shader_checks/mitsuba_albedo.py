@@ -5,7 +5,7 @@ agreement binds the two BRDFs, not two copies of one sampler.
 
 The plugin reads the shading normal from a mesh attribute, hence the intersected plane rather
 than a hand-made SurfaceInteraction. Tolerance per channel: z * standard error (Šidák over
-3 x the points' channel tests at family level brdf_checks.ALPHA) + brdf_checks.ALBEDO_RTOL
+3 x the points' channel tests at the family level LEVELS["brdf_albedo"]) + brdf_checks.ALBEDO_RTOL
 relative (the quadrature).
 """
 
@@ -20,6 +20,7 @@ from oracle.shader_checks import brdf_checks
 from oracle.shader_checks.chi2_grid import COLOURS, GridPoint
 from oracle.stats.checks import CheckResult
 from oracle.stats.corrections import sidak_z
+from oracle.stats.levels import LEVELS
 
 SAMPLES = 200_000  # plugin samples per albedo point
 
@@ -59,7 +60,7 @@ def compare(glsl: dict[GridPoint, np.ndarray], plugin: dict[GridPoint, PluginAlb
             n_tests: int) -> CheckResult:
     """Every GLSL albedo in ``glsl`` against the plugin's, at the Šidák level of ``n_tests``
     points."""
-    z = sidak_z(brdf_checks.ALPHA, 3 * n_tests)
+    z = sidak_z(LEVELS["brdf_albedo"].alpha, 3 * n_tests)
     worst, where, fails = 0.0, "", []
     for p, a in glsl.items():
         ref = plugin[p]

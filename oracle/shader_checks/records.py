@@ -13,8 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from oracle.shader_checks import env_checks, mis_checks
-from oracle.shader_checks.session import ENV_ALPHA, ENV_SAMPLES, ShaderSession, env_level
+from oracle.shader_checks.session import ENV_SAMPLES, ShaderSession, env_level
 from oracle.stats.checks import CheckResult
+from oracle.stats.levels import LEVELS
 
 # The per-map results a record lists (the strict lookup variant is the battery's alone).
 ENV_RECORDED = ("alias_pmf", "env_chi2_texel", "env_chi2_direction", "env_pdf_normalisation",
@@ -77,7 +78,7 @@ def all_records(ctx: Any, shader_dir: Path | None, samples: int = ENV_SAMPLES,
     return {
         "passed": all(bool(r.result.passed) for r in records),
         "env_samples": samples,
-        "env_alpha": ENV_ALPHA,
+        "env_alpha": LEVELS["env"].alpha,
         "env_level": env_level,
         "shader_dir": str(shader_dir) if shader_dir is not None else "built-in",
         "checks": [r.to_json() for r in records],

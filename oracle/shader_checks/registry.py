@@ -6,8 +6,9 @@ entry targets (strict variants, host-side alias-table checks, the large map).
 A check is ``run(session) -> CheckResult`` (oracle/shader_checks/session.py computes what
 several checks share once per shader directory). ``reject(session)`` runs the same test on a
 mutant's session, stopping at the first failing point where the check scans points; it returns
-a failing CheckResult when it rejects the mutant. Levels: every family at 0.01, Šidák-corrected
-within it, as each check module documents.
+a failing CheckResult when it rejects the mutant. Levels: each family's is read from the table
+of oracle/stats/levels.py (`vpt levels`), Šidák-corrected within it as each check module
+documents; a check's ``alpha`` is its family's entry there, the level it is judged at.
 """
 
 from __future__ import annotations
@@ -19,11 +20,11 @@ import numpy as np
 
 from oracle.shader_checks import brdf_checks, env_checks, mis_checks, mitsuba_albedo
 from oracle.shader_checks import sampler_checks as sc
-from oracle.shader_checks.chi2_grid import ALPHA as GRID_ALPHA
 from oracle.shader_checks.chi2_grid import GridPoint, PointResult, full_grid
 from oracle.shader_checks.chi2_grid import select as select_points
-from oracle.shader_checks.session import ENV_ALPHA, ShaderSession, env_level
+from oracle.shader_checks.session import ShaderSession, env_level
 from oracle.stats.checks import CheckResult
+from oracle.stats.levels import LEVELS
 
 Run = Callable[[ShaderSession], CheckResult]
 GROUPS = ("brdf", "albedo", "mis", "env", "sampler")
@@ -181,7 +182,8 @@ def _build() -> dict[str, ShaderCheck]:
     checks: list[ShaderCheck] = []
     for lobe in LOBES:
         run, reject = _chi2(lobe)
-        checks.append(ShaderCheck(f"chi2_{lobe}", "brdf", run, reject, GRID_ALPHA, True))
+        checks.append(ShaderCheck(f"chi2_{lobe}", "brdf", run, reject,
+                                  LEVELS["chi2_grid"].alpha, True))
     for lobe in LOBES:
         run, reject = _normalisation(lobe)
         checks.append(ShaderCheck(f"normalisation_{lobe}", "brdf", run, reject, None))
@@ -190,11 +192,11 @@ def _build() -> dict[str, ShaderCheck]:
         ShaderCheck("pointwise_pdf", "brdf", pdf, pdf, None),
         ShaderCheck("pointwise_weight", "brdf", weight, weight, None),
         ShaderCheck("albedo_mc", "albedo", lambda s: brdf_checks.albedo_mc(s.grid),
-                    _albedo_mc_reject, brdf_checks.ALPHA),
+                    _albedo_mc_reject, LEVELS["brdf_albedo"].alpha),
         ShaderCheck("albedo_bound", "albedo", lambda s: brdf_checks.albedo_bound(s.albedos),
                     _albedo_bound_reject, None),
         ShaderCheck("albedo_mitsuba", "albedo", _albedo_mitsuba, _albedo_mitsuba_reject,
-                    brdf_checks.ALPHA),
+                    LEVELS["brdf_albedo"].alpha),
         ShaderCheck("mis_weights_sum", "mis", _mis_weights_sum, _mis_weights_sum, None),
         ShaderCheck("mis_nee_pdfs", "mis", lambda s: mis_checks.nee_pdfs(
             s.shading, s.well_conditioned), lambda s: mis_checks.nee_pdfs(
@@ -207,23 +209,24 @@ def _build() -> dict[str, ShaderCheck]:
     for name, is_p in (("env_chi2_texel", True), ("env_chi2_direction", True),
                        ("env_pdf_normalisation", False), ("env_pointwise", False)):
         checks.append(ShaderCheck(name, "env", _over_maps(name, is_p), _on_companion_map(name),
-                                  ENV_ALPHA if is_p else None, is_p))
+                                  LEVELS["env"].alpha if is_p else None, is_p))
     checks += [
         ShaderCheck("env_lookup_precision", "env", _over_maps("env_lookup_precision", False),
                     None, None),
         ShaderCheck("env_huge_alias_pmf", "env", _huge_alias, None, None),
-        ShaderCheck("env_huge_chi2_texel", "env", lambda s: s.huge_map_chi2(), None, ENV_ALPHA,
-                    True),
+        ShaderCheck("env_huge_chi2_texel", "env", lambda s: s.huge_map_chi2(), None,
+                    LEVELS["env"].alpha, True),
         ShaderCheck("sampler_uniformity_pixels", "sampler", _sampler(sc.uniformity_pixels),
-                    _sampler(sc.uniformity_pixels), 0.01, True),
+                    _sampler(sc.uniformity_pixels), LEVELS["sampler"].alpha, True),
         ShaderCheck("sampler_uniformity_frames", "sampler", _sampler(sc.uniformity_frames),
-                    _sampler(sc.uniformity_frames), 0.01, True),
+                    _sampler(sc.uniformity_frames), LEVELS["sampler"].alpha, True),
         ShaderCheck("sampler_range", "sampler", _sampler(sc.value_range),
                     _sampler(sc.value_range), None),
         ShaderCheck("sobol_exact", "sampler", _sampler(sc.sobol_exact), _sampler(sc.sobol_exact),
                     None),
         ShaderCheck("sampler_renderer_sequence", "sampler", _sampler(
-            lambda k: sc.uniformity_frames(k, sequences=("renderer",))), None, 0.01, True),
+            lambda k: sc.uniformity_frames(k, sequences=("renderer",))), None,
+            LEVELS["sampler"].alpha, True),
     ]
     return {c.name: c for c in checks}
 

@@ -25,6 +25,7 @@ from scipy.stats import qmc
 from oracle.stats.checks import CheckResult
 from oracle.stats.chi2 import pearson
 from oracle.stats.corrections import sidak
+from oracle.stats.levels import LEVELS
 from vulkan_pt.harness.kernels import RandomKernels
 from vulkan_pt.sampler import SOBOL_DIMS, sobol_direction_numbers, sobol_points_uint32
 
@@ -47,7 +48,8 @@ def _summarise(name: str, cases: list[tuple[str, float]], alpha: float) -> Check
                        {"failing": fails, "level": level})
 
 
-def uniformity_pixels(k: RandomKernels, alpha: float = 0.01, bins: int = 32,
+def uniformity_pixels(k: RandomKernels, alpha: float = LEVELS["sampler"].alpha,
+                      bins: int = 32,
                       window: tuple[int, int, int, int] = (5, 3, 96, 96),
                       sample_indices: tuple[int, ...] = (0, 5, 1000, 2**31 + 7),
                       frame_seed: int = 12345) -> CheckResult:
@@ -66,7 +68,8 @@ def uniformity_pixels(k: RandomKernels, alpha: float = 0.01, bins: int = 32,
     return _summarise("sampler_uniformity_pixels", cases, alpha)
 
 
-def uniformity_frames(k: RandomKernels, alpha: float = 0.01, bins: int = 32,
+def uniformity_frames(k: RandomKernels, alpha: float = LEVELS["sampler"].alpha,
+                      bins: int = 32,
                       frames: int = 4096, first_seed: int = 2**31 - 100,
                       pixels: tuple[tuple[int, int], ...] = ((0, 0), (77, 13)),
                       sequences: tuple[str, ...] = ("after_reset", "renderer_pcg")

@@ -17,6 +17,7 @@ from oracle.shader_checks import brdf_checks, env_checks, mis_checks
 from oracle.shader_checks.chi2_grid import GridConfig, GridPoint, PointResult, full_grid, run_point
 from oracle.stats.checks import CheckResult
 from oracle.stats.corrections import sidak
+from oracle.stats.levels import LEVELS
 from vulkan_pt.harness.kernels import (
     BrdfKernels,
     EnvKernels,
@@ -27,7 +28,6 @@ from vulkan_pt.harness.kernels import (
 )
 
 ENV_SAMPLES = 1_000_000  # GLSL samples per environment map
-ENV_ALPHA = 0.01  # per env test family, Šidák over the maps
 HUGE_MAP = (4096, 8192)  # the large-map case: height, width
 HUGE_MAP_SAMPLES = 4_000_000
 HUGE_MAP_BLOCK = (64, 128)  # texel blocks of its chi-square
@@ -35,7 +35,7 @@ HUGE_MAP_BLOCK = (64, 128)  # texel blocks of its chi-square
 
 def env_level() -> float:
     """The per-map level of the env chi-square tests."""
-    return sidak(ENV_ALPHA, len(env_checks.sampling_maps()))
+    return sidak(LEVELS["env"].alpha, len(env_checks.sampling_maps()))
 
 
 class ShaderSession:
@@ -145,4 +145,5 @@ class ShaderSession:
         table, weights, _ = self.huge_map
         samples = env_checks.draw(EnvKernels(self.ctx, table, self.shader_dir),
                                   HUGE_MAP_SAMPLES, 2)
-        return env_checks.texel_chi2(samples, table, weights, ENV_ALPHA, block=HUGE_MAP_BLOCK)
+        return env_checks.texel_chi2(samples, table, weights, LEVELS["env"].alpha,
+                                     block=HUGE_MAP_BLOCK)

@@ -30,6 +30,7 @@ from oracle.executor.provenance import Provenance, local
 from oracle.stats.allocation import SAMPLE_COST, Allocation, allocate
 from oracle.stats.corrections import sidak
 from oracle.stats.image_test import ImageVerdict, pilot_weights
+from oracle.stats.levels import LEVELS
 from oracle.stats.sequential import SequentialTest, SequentialVerdict, look_schedule
 from oracle.verdicts.image.jobs import Reference, SceneJobs, chunk, gather, stream
 from scenes import CORPUS_DIR, load_scene
@@ -39,7 +40,7 @@ from scenes.model import Scene
 from scenes.settings import DEFAULT_HEIGHT, DEFAULT_WIDTH, RenderSettings, resolve_settings
 
 SCENES_DIR = CORPUS_DIR
-SUITE_ALPHA = 1e-3  # family-wise level of the whole image battery (all scenes)
+SUITE_ALPHA = LEVELS["image"].alpha  # family-wise, the whole image battery (all scenes)
 MASTER_SEED = 1
 PILOT_SPP = 4  # samples of the surface pilot (after one warm-up frame): the mask of surfaces
 WEIGHT_PILOT_REPLICATES = 4  # per side, each at a quarter of the test's spp

@@ -27,9 +27,9 @@ import numpy as np
 from scipy.stats import t as student_t
 
 from oracle.stats.corrections import sidak
+from oracle.stats.levels import LEVELS
 from scenes import rosetta_closed_forms as cf
 
-SET_ALPHA = 1e-3  # family-wise false-alarm level of the whole Rosetta set
 EXACT_TOLERANCE = 1e-5  # absolute, linear radiance; measured worst 4.8e-7 (rosetta_materials)
 REPLICATES = 8
 SPP = 16
@@ -66,7 +66,8 @@ def tests_per_scene() -> int:
     return max(len(f()) for f in cf.PANELS.values()) * CHANNELS
 
 
-def per_test_alpha(set_alpha: float = SET_ALPHA, scenes: int = len(SCENE_NAMES)) -> float:
+def per_test_alpha(set_alpha: float = LEVELS["rosetta"].alpha,
+                   scenes: int = len(SCENE_NAMES)) -> float:
     return sidak(set_alpha, scenes * tests_per_scene())
 
 

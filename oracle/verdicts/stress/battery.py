@@ -33,6 +33,7 @@ import numpy as np
 from engines.replicates import InvalidSamples, ReplicateResult
 from oracle.stats.checks import CheckResult
 from oracle.stats.corrections import sidak
+from oracle.stats.levels import LEVELS
 from oracle.stats.one_sample import t_bound
 from oracle.verdicts.image.validate import ValidateOptions, validate_scene
 from scenes import load_scene
@@ -40,7 +41,8 @@ from scenes.corpus import SceneSpec
 from scenes.generate import write_scene
 from scenes.settings import RenderSettings
 
-BATTERY_ALPHA = 1e-3  # family-wise false-alarm level of the whole battery
+# The table's, by the name oracle/cli/validate.py imports it under.
+BATTERY_ALPHA = LEVELS["stress"].alpha
 JUDGES = ("agreement", "energy", "vulkan_only")
 
 

@@ -9,8 +9,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from oracle.stats.levels import LEVELS
 from oracle.verdicts.stress.battery import (
-    BATTERY_ALPHA,
     CaseOutcome,
     StressCase,
     per_test_alpha,
@@ -38,7 +38,7 @@ def shader_sensitive_cases(names: tuple[str, ...] | None = None) -> list[StressC
 
 
 def run_shader_cases(shader_dir: Path | None, context: Any, work: Path,
-                     battery_alpha: float = BATTERY_ALPHA, cache_dir: Path | None = None,
+                     battery_alpha: float = LEVELS["stress"].alpha, cache_dir: Path | None = None,
                      names: tuple[str, ...] | None = None, fail_fast: bool = False,
                      progress: Callable[[str], None] | None = None,
                      executor: Any = None) -> list[CaseOutcome]:

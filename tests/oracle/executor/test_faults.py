@@ -10,7 +10,8 @@ import pytest
 
 from oracle.executor.executors import DaskExecutor
 from oracle.executor.provenance import ProvenanceMismatchError
-from oracle.verdicts.image.validate import ValidateOptions, scene_alpha, validate_scene
+from oracle.stats.levels import LEVELS
+from oracle.verdicts.image.validate import ValidateOptions, corpus, scene_alpha, validate_scene
 from tests.helpers.executor import (
     MARKER_ENV,
     die_once,
@@ -19,7 +20,7 @@ from tests.helpers.executor import (
     small_manifest,
 )
 
-ALPHA = scene_alpha(1e-3, 19)
+ALPHA = scene_alpha(LEVELS["image"].alpha, len(corpus()))  # a corpus scene's share
 
 
 @pytest.fixture(scope="module")

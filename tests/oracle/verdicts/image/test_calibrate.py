@@ -13,6 +13,7 @@ import pytest
 from scipy import stats
 
 from oracle.stats.image_test import compare_images
+from oracle.stats.levels import LEVELS
 from oracle.verdicts.image.calibrate import calibrate_scene, clopper_pearson, uniformity
 from oracle.verdicts.image.validate import (
     SUITE_ALPHA,
@@ -24,7 +25,7 @@ from oracle.verdicts.image.validate import (
 )
 from tests.helpers.paths import SCENES
 
-KS_LEVEL = 1e-3
+KS_LEVEL = LEVELS["calibration_ks"].alpha  # what `vpt calibrate` judges at
 PAIRS = 3
 CHEAP = ("rosetta_card", "furnace")
 

@@ -11,11 +11,12 @@ from dataclasses import replace
 import pytest
 
 from oracle.cli.main import main
+from oracle.stats.levels import LEVELS
 from oracle.verdicts.image.cross_device import compare_devices
-from oracle.verdicts.image.validate import ValidateOptions, scene_alpha
+from oracle.verdicts.image.validate import ValidateOptions, corpus, scene_alpha
 from tests.helpers.executor import small_manifest
 
-ALPHA = scene_alpha(1e-3, 19)
+ALPHA = scene_alpha(LEVELS["image"].alpha, len(corpus()))  # a corpus scene's share
 
 
 def test_lavapipe_against_itself_agrees(tmp_path, capsys):

@@ -13,10 +13,11 @@ import pytest
 
 from oracle.executor.executors import DaskExecutor, LocalExecutor
 from oracle.executor.jobs import run_job
-from oracle.verdicts.image.validate import ValidateOptions, scene_alpha, validate_scenes
+from oracle.stats.levels import LEVELS
+from oracle.verdicts.image.validate import ValidateOptions, corpus, scene_alpha, validate_scenes
 from tests.helpers.executor import small_manifest
 
-ALPHA = scene_alpha(1e-3, 19)
+ALPHA = scene_alpha(LEVELS["image"].alpha, len(corpus()))  # a corpus scene's share
 
 
 @pytest.fixture(scope="module")

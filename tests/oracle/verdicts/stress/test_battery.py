@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from oracle.cli.main import main
+from oracle.stats.levels import LEVELS
 from oracle.verdicts.stress.battery import (
     JUDGES,
     EnergyCheck,
@@ -60,9 +61,10 @@ def test_an_energy_check_fails_on_a_wrong_expectation() -> None:
 
 
 def test_levels_are_a_sidak_share_of_the_battery() -> None:
-    alpha = per_test_alpha(1e-3, list(CASES))
+    level = LEVELS["stress"].alpha
+    alpha = per_test_alpha(level, list(CASES))
     n = sum(c.tests() for c in CASES)
-    assert 1 - (1 - alpha) ** n == pytest.approx(1e-3, rel=1e-9)
+    assert 1 - (1 - alpha) ** n == pytest.approx(level, rel=1e-9)
 
 
 def test_list_prints_every_case(capsys) -> None:
