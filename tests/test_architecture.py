@@ -157,13 +157,24 @@ def test_the_mitsuba_side_imports_no_module_of_the_vulkan_package():
     assert [(m, t) for m, t in _edges_from("reference") if t.startswith("vulkan_pt")] == []
 
 
-@pytest.mark.parametrize("renderer", ["vulkan_pt", "reference"])
-def test_renderers_use_only_the_statistics_core_of_the_oracle(renderer):
-    bad = [
-        (m, t)
-        for m, t in _edges_from(renderer)
-        if t.startswith("oracle") and _outside(t, "oracle.stats")
-    ]
+@pytest.mark.parametrize("renderer", ["vulkan_pt", "reference", "engines"])
+def test_no_renderer_imports_the_oracle(renderer):
+    """Engines (the built-in pass, Mitsuba, the file engine and the seam itself) implement the
+    contract of engines/; only the oracle consumes it, so none of them imports the oracle."""
+    assert [(m, t) for m, t in _edges_from(renderer) if t.startswith("oracle")] == []
+
+
+def test_the_renderer_rule_can_fail(monkeypatch):
+    """The companion: a planted edge from the pass into the statistics core is reported."""
+    monkeypatch.setitem(GRAPH, "vulkan_pt.engine",
+                        GRAPH["vulkan_pt.engine"] | {"oracle.stats.welch"})
+    assert [(m, t) for m, t in _edges_from("vulkan_pt") if t.startswith("oracle")] == [
+        ("vulkan_pt.engine", "oracle.stats.welch")]
+
+
+def test_the_seam_imports_only_the_scene_model_and_the_utilities():
+    """engines/ sits above scenes/ and below both renderers: it names no renderer."""
+    bad = [(m, t) for m, t in _edges_from("engines") if _outside(t, "engines", "scenes")]
     assert bad == []
 
 

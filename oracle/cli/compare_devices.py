@@ -59,7 +59,7 @@ def run(args: argparse.Namespace, paths: list[Path], alpha: float,
     a, b = args.compare_devices
     contexts = {d: open_context(d) for d in dict.fromkeys((a, b))}
     opts.executor = open_executor(args, contexts[a], "gpu" if "gpu" in (a, b) else a)
-    side = opts.pass_config()
+    side = opts.engine_config()
     side_a, side_b = replace(side, device=a), replace(side, device=b)
     print(f"vpt validate --compare-devices {a},{b}: {len(paths)} scene(s), suite level "
           f"{opts.alpha:g} (Šidák: {alpha:.3g} per scene)", flush=True)

@@ -21,6 +21,7 @@ from oracle.cli import (
     chi2,
     converge,
     coverage,
+    export_corpus,
     levels,
     mitsuba,
     mutants,
@@ -42,7 +43,7 @@ from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError
 
 COMMANDS = (render, bench, chi2, checks, mitsuba, validate, calibrate, mutants, coverage,
-            converge, report, stress, levels)
+            converge, report, stress, levels, export_corpus)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):

@@ -1,5 +1,7 @@
-"""`vpt validate`: is the Vulkan pass unbiased? Vulkan replicates against Mitsuba replicates on
-each scene, one verdict per scene at the suite's Šidák share, one exit code for all.
+"""`vpt validate`: is the engine under test unbiased? Its replicates (the built-in Vulkan pass by
+default; `--engine NAME[:ARG]` names another, docs/engines.md) against Mitsuba replicates on each
+scene, one verdict per scene at the suite's Šidák share, one exit code for all. A scene the
+engine cannot render is skipped with its reason, never judged.
 
 With --shader-dir the directory is also judged by the shader-level battery and by the stress
 cases only a shader change can break; with --fail-fast all of it stops at the first failure.
@@ -17,11 +19,12 @@ import xml.etree.ElementTree as ET
 from contextlib import closing
 from pathlib import Path
 
+from engines.contract import EngineConfig
+from engines.registry import DEFAULT_ENGINE, make_engine
 from oracle.cli import compare_devices
 from oracle.cli.common import (
     add_executor_options,
     check_executor_options,
-    check_shader_dir,
     open_executor,
     require,
     write_json,
@@ -35,6 +38,7 @@ from oracle.verdicts.image.validate import (
     ValidateOptions,
     corpus,
     scene_alpha,
+    unsupported,
     validate_scenes,
     write_maps,
 )
@@ -76,7 +80,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scenes", nargs="*", type=Path,
                    help="manifests or glTF files (default: the CI corpus, every manifest whose "
                         "'tests' names 'validate')")
-    p.add_argument("--shader-dir", type=Path, help="validate these shaders (default: built-in)")
+    p.add_argument("--engine", default=DEFAULT_ENGINE, metavar="NAME[:ARG]",
+                   help="the engine under test (default: vpt, the built-in pass; files:DIR: "
+                        "replicates another renderer wrote into DIR, laid out as docs/engines.md "
+                        "says and `vpt export-corpus` lists; any engine installed under the "
+                        "entry-point group vpt.engines)")
+    p.add_argument("--shader-dir", type=Path,
+                   help="validate these shaders (default: built-in; only for an engine with "
+                        "shader-level hooks, the built-in pass)")
     p.add_argument("--budget", type=float, metavar="SECONDS",
                    help="nominal Vulkan sampling seconds per scene (samples x pixels x "
                         "a fixed cost per sample, never a timing: the same spp on a busy "
@@ -94,7 +105,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "full battery, then the stress cases); without it everything is judged")
     p.add_argument("--alpha", type=float, default=SUITE_ALPHA,
                    help=f"family-wise false-alarm level over all scenes (default {SUITE_ALPHA})")
-    p.add_argument("--seed", type=int, default=1, help="master seed (fixed; never re-pick it)")
+    p.add_argument("--seed", type=int, default=1,
+                   help="master seed of every scene's replicates (default 1, CI's; never re-pick "
+                        "it): replicate k renders with seed SEED * 7919 + k (the engine under "
+                        "test) or SEED * 1000003 + k (Mitsuba), mod 2^32; the pilots with "
+                        "SEED + 2^31")
     p.add_argument("--device", choices=("lavapipe", "gpu"), default="lavapipe")
     p.add_argument("--json", type=Path, help="write every scene's verdict and figures")
     p.add_argument("--junit", type=Path, help="write a JUnit XML report (one case per scene)")
@@ -141,7 +156,13 @@ def _check(args: argparse.Namespace) -> None:
     for path in args.scenes:
         if not path.is_file():
             raise InputError(path, "scene file not found")
-    check_shader_dir(args.shader_dir)
+    engine = make_engine(args.engine, EngineConfig(device=args.device))
+    if args.shader_dir is not None:
+        hooks = engine.shader_hooks()
+        if hooks is None:
+            raise InputError(args.shader_dir, f"--shader-dir: engine {args.engine!r} offers no "
+                                              "shader-level hooks")
+        hooks.check_dir(args.shader_dir)
     check_executor_options(args)
     try:
         select(args.shader_checks)
@@ -245,11 +266,19 @@ def run(args: argparse.Namespace) -> int:
                            device=args.device, budget_seconds=args.budget,
                            use_cache=not args.no_cache, technique=args.technique,
                            max_bounces=args.max_bounces, sampler=args.sampler,
-                           target_mdb=args.target_mdb)
+                           target_mdb=args.target_mdb, engine=args.engine)
     if args.compare_devices:  # the pass against itself: no Mitsuba needed
+        if args.engine != DEFAULT_ENGINE:
+            raise InputError(None, "--compare-devices compares the built-in pass on two "
+                                   "devices; it takes no --engine")
         return compare_devices.run(args, paths, alpha, opts)
     require("mitsuba", "vpt validate")
-    context = open_context(args.device)
+    skipped = unsupported(paths, opts)
+    for path, reason in skipped.items():
+        print(f"SKIP {path.stem:20s} {reason}", flush=True)
+    paths = [p for p in paths if p not in skipped]
+    # The built-in pass opens its device when it first renders; the shader battery needs it here.
+    context = open_context(args.device) if args.shader_dir is not None else None
     battery = (BatteryRun(args.shader_dir, context)
                if args.shader_dir is not None and not args.no_shader_checks else None)
     checks = [c.name for c in select(args.shader_checks)] if battery else []
@@ -259,7 +288,8 @@ def run(args: argparse.Namespace) -> int:
         steps = [Step("scene", p.stem, p, 0.0) for p in paths]
     opts.executor = open_executor(args, context, args.device)
     start = time.perf_counter()
-    print(f"vpt validate: {len(paths)} scene(s), suite level {args.alpha:g} "
+    on = "" if args.engine == DEFAULT_ENGINE else f" of engine {args.engine}"
+    print(f"vpt validate: {len(paths)} scene(s){on}, suite level {args.alpha:g} "
           f"(Šidák: {alpha:.3g} per scene)", flush=True)
     reports, decisive, left = _run_steps(steps, args, alpha, opts, context, battery)
     # --fail-fast: nothing more once anything failed (possibly the last step, nothing left)
@@ -303,7 +333,9 @@ def run(args: argparse.Namespace) -> int:
                                "not_run": [s.name for s in left if s.kind == "scene"],
                                "shader_checks_not_run": [s.name for s in left
                                                          if s.kind == "check"],
-                               "target_mdb": args.target_mdb,
+                               "target_mdb": args.target_mdb, "engine": args.engine,
+                               "skipped": [{"scene": str(p), "name": p.stem, "reason": r}
+                                           for p, r in skipped.items()],
                                "scenes": [r.to_json() for r in reports],
                                "shader_checks": [t.to_json() for t in shader],
                                "shader_checks_decisive": [t.to_json() for t in decisive],

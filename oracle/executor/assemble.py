@@ -10,19 +10,21 @@ from pathlib import Path
 
 import numpy as np
 
+from engines.contract import EngineConfig, invalid_samples, sum_counters
+from engines.registry import make_engine
 from engines.replicates import ReplicateResult
-from oracle.executor.jobs import PassConfig, ReplicateBatch, ReplicateJob
+from oracle.executor.jobs import ReplicateBatch, ReplicateJob
 from oracle.executor.provenance import Provenance
 from scenes.settings import RenderSettings
 
 
 def split(scene: Path, side: str, settings: RenderSettings, first: int, stop: int,
-          chunk: int, provenance: Provenance, config: PassConfig | None = None,
-          label: str = "") -> list[ReplicateJob]:
+          chunk: int, provenance: Provenance, config: EngineConfig | None = None,
+          label: str = "", engine: str = "") -> list[ReplicateJob]:
     """Replicates [first, stop) as jobs of at most ``chunk`` replicates each."""
     return [
         ReplicateJob(str(scene), side, settings, a, min(a + chunk, stop), provenance,
-                     config or PassConfig(), label)
+                     config or EngineConfig(), label, engine)
         for a in range(first, stop, max(1, chunk))
     ]
 
@@ -51,16 +53,10 @@ def assemble(batches: Iterable[ReplicateBatch], keep_images: bool = True) -> Rep
     seconds = [t for b in out for t in b.seconds]
     info: dict = {"workers": sorted({b.worker for b in out}),
                   "provenance": out[0].provenance.__dict__}
-    invalid = None
-    if side == "vulkan":
-        from vulkan_pt.renderer import RenderStats
-
-        total = RenderStats()
-        for b in out:
-            total.add(b.counters)
-        info["stats"] = total.to_json()
-        invalid = total.invalid_samples
-    else:
+    counters = sum_counters([b.counters for b in out])
+    info.update(make_engine(out[0].job.engine_spec, out[0].job.config).info(counters))
+    if side != "vulkan":
         info["settings"] = settings.to_json()
+    invalid = invalid_samples(counters)
     return ReplicateResult.from_images(side, images, seeds, settings.spp, seconds, info=info,
                                        keep_images=keep_images, invalid_samples=invalid)

@@ -18,7 +18,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from oracle.executor.jobs import PassConfig
+from engines.contract import EngineConfig
+from oracle.executor.provenance import local
 from oracle.stats.image_test import ImageVerdict, pilot_weights
 from oracle.stats.sequential import SequentialTest, SequentialVerdict
 from oracle.verdicts.image.jobs import PassReference, SceneJobs, stream
@@ -27,7 +28,6 @@ from oracle.verdicts.image.validate import (
     WEIGHT_PILOT_REPLICATES,
     ValidateOptions,
     executor_for,
-    provenance,
     scene_budget,
     vulkan_replicates,
 )
@@ -58,7 +58,7 @@ class DeviceReport:
 
 
 def start_pair(path: Path, alpha: float, opts: ValidateOptions, contexts: dict[str, Any],
-               side_a: PassConfig, side_b: PassConfig,
+               side_a: EngineConfig, side_b: EngineConfig,
                progress: Callable[[str], None] | None = None) -> SceneJobs:
     """Plan one scene's A/B: the budget's settings, pilot weights from both devices (seeds
     offset by 2^31, a quarter of the spp), then the jobs (B in full, A look by look)."""
@@ -86,17 +86,17 @@ def start_pair(path: Path, alpha: float, opts: ValidateOptions, contexts: dict[s
         f"{settings.width}x{settings.height}")
     resolved = Path(path).resolve()
     reference = PassReference(resolved, replace(settings, seed=seed_b), k, side_b,
-                              provenance("vulkan", contexts[side_b.device]),
+                              local(vulkan_driver=contexts[side_b.device].driver_name),
                               label=f"{name} {side_b.device}")
     test = SequentialTest(k, k, alpha, weights)
     plan = {"name": name, "pilot_seconds": time.perf_counter() - start,
             "settings": settings, "replicates": k}
     return SceneJobs(name, resolved, settings, test, reference, side_a,
-                     provenance("vulkan", contexts[side_a.device]), plan=plan, say=say)
+                     local(vulkan_driver=contexts[side_a.device].driver_name), plan=plan, say=say)
 
 
 def compare_devices(paths: list[Path], alpha: float, opts: ValidateOptions,
-                    contexts: dict[str, Any], side_a: PassConfig, side_b: PassConfig,
+                    contexts: dict[str, Any], side_a: EngineConfig, side_b: EngineConfig,
                     progress: Callable[[str], None] | None = None) -> Iterator[DeviceReport]:
     """Each scene's A/B report, in order (at level ``alpha`` each)."""
     executor = executor_for(opts, contexts[side_a.device])

@@ -1,6 +1,6 @@
-"""The verdict's renders as executor jobs: one scene's Vulkan looks and Mitsuba reference
-submitted at once, judged as their batches stream back, and cancelled when the scene has decided;
-several scenes in flight on an engine that runs jobs side by side.
+"""The verdict's renders as executor jobs: one scene's looks of the engine under test and its
+Mitsuba reference submitted at once, judged as their batches stream back, and cancelled when the
+scene has decided; several scenes in flight on an executor that runs jobs side by side.
 
 A scene's Vulkan replicates are split at the sequential test's look boundaries (and each look's
 batch into ``parallelism`` jobs), so the replicates a decision saw are exactly the batches below
@@ -19,10 +19,11 @@ from typing import Any
 
 import numpy as np
 
+from engines.contract import EngineConfig
 from engines.replicates import ReplicateResult
 from oracle.executor.assemble import assemble, ordered, split
 from oracle.executor.executors import Executor
-from oracle.executor.jobs import PassConfig, ReplicateBatch, ReplicateJob
+from oracle.executor.jobs import ReplicateBatch, ReplicateJob
 from oracle.executor.provenance import Provenance
 from oracle.stats.sequential import LookResult, SequentialTest, SequentialVerdict
 from scenes.model import Scene
@@ -90,7 +91,7 @@ class PassReference:
     path: Path
     settings: RenderSettings
     replicates: int
-    config: PassConfig
+    config: EngineConfig
     provenance: Provenance
     label: str = ""
     result: ReplicateResult | None = None
@@ -121,10 +122,11 @@ class SceneJobs:
     settings: RenderSettings  # the test side's
     test: SequentialTest
     reference: Reference | PassReference
-    config: PassConfig
+    config: EngineConfig
     provenance: Provenance  # the Vulkan jobs'
     plan: Any = None
     say: Callable[[str], None] = lambda _m: None
+    engine: str = ""  # the engine under test's spec; "" is the built-in pass
     vulkan_jobs: list[ReplicateJob] = field(default_factory=list)
     statistics_seconds: float = 0.0
     _vulkan: dict[int, ReplicateBatch] = field(default_factory=dict)  # by first replicate
@@ -140,7 +142,7 @@ class SceneJobs:
             k_a = look.replicates[0]
             self.vulkan_jobs += split(self.path, "vulkan", self.settings, have, k_a,
                                       chunk(k_a - have, parallelism), self.provenance,
-                                      self.config, f"{self.name} look")
+                                      self.config, f"{self.name} look", self.engine)
             have = k_a
         return self.reference.jobs + self.vulkan_jobs
 
@@ -200,7 +202,7 @@ class SceneJobs:
 def stream(starts: Iterator[Callable[[], SceneJobs]], executor: Executor,
            ahead: int = 1) -> Iterator[SceneJobs]:
     """Decided scenes, in the order of ``starts``. At most ``ahead`` scenes have jobs in flight
-    (a start plans its scene in this process while the engine renders the others'); a decided
+    (a start plans its scene in this process while the executor renders the others'); a decided
     scene's outstanding jobs are cancelled, and so is everything when the caller stops early."""
     flight: list[SceneJobs] = []
     owner: dict[ReplicateJob, SceneJobs] = {}
@@ -242,7 +244,7 @@ def stream(starts: Iterator[Callable[[], SceneJobs]], executor: Executor,
                     break
             else:
                 if flight and not flight[0].done:  # nothing left to wait for: a bug, not a hang
-                    raise RuntimeError(f"{flight[0].name}: the engine returned every job but "
+                    raise RuntimeError(f"{flight[0].name}: the executor returned every job but "
                                        "the sequential test has not decided")
             yield from decided()
     finally:

@@ -1,4 +1,5 @@
-"""`vpt validate`'s engine: per scene, K independent Vulkan replicates against K Mitsuba replicates
+"""`vpt validate`'s verdict: per scene, K independent replicates of the engine under test (the
+built-in pass by default, any engine behind the seam: engines/) against K Mitsuba replicates
 (cached), judged by oracle.stats.image_test, with the suite's family-wise level split over the
 scenes by Šidák. The Vulkan replicates arrive in batches and the sequential test of
 oracle.stats.sequential looks after each: a scene stops at the first look that rejects, and
@@ -22,10 +23,12 @@ from typing import Any
 
 import numpy as np
 
+from engines.contract import Engine, EngineConfig, invalid_samples
+from engines.registry import DEFAULT_ENGINE, make_engine
 from engines.replicates import InvalidSamples, ReplicateResult
 from oracle.executor.assemble import assemble, split
 from oracle.executor.executors import Executor, LocalExecutor
-from oracle.executor.jobs import PassConfig
+from oracle.executor.jobs import seed_context
 from oracle.executor.provenance import Provenance, local
 from oracle.stats.allocation import SAMPLE_COST, Allocation, allocate
 from oracle.stats.corrections import sidak
@@ -72,12 +75,17 @@ class ValidateOptions:
     # Where the test's replicates render (oracle.executor): None is this process, one job after
     # the other, on the caller's context; a DaskExecutor spreads them over a cluster.
     executor: Executor | None = None
+    # The engine under test, by registry spec ("vpt", "files:DIR", ...; engines.registry).
+    engine: str = DEFAULT_ENGINE
 
-    def pass_config(self) -> PassConfig:
-        """The Vulkan side's options as a job carries them."""
-        return PassConfig(max_clamp=self.max_clamp, device=self.device, technique=self.technique,
-                          sampler=self.sampler,
-                          shader_dir=str(self.shader_dir.resolve()) if self.shader_dir else None)
+    def engine_config(self) -> EngineConfig:
+        """The side under test's options as a job carries them."""
+        return EngineConfig(max_clamp=self.max_clamp, device=self.device,
+                            technique=self.technique, sampler=self.sampler,
+                            shader_dir=str(self.shader_dir.resolve()) if self.shader_dir else None)
+
+    def engine_under_test(self) -> Engine:
+        return make_engine(self.engine, self.engine_config())
 
 
 @dataclass
@@ -127,20 +135,42 @@ def _budget(manifest: Manifest | None, path: Path) -> ValidateBudget:
     return manifest.validate
 
 
-def _pass_options(opts: ValidateOptions) -> Any:
-    from vulkan_pt.renderer import PassOptions
-
-    return PassOptions(max_clamp=opts.max_clamp, shader_dir=opts.shader_dir, device=opts.device,
-                       technique=opts.technique, sampler=opts.sampler, aux=False)
-
-
 def vulkan_replicates(scene: Scene, settings: RenderSettings, k: int, opts: ValidateOptions,
                       context: Any, first: int = 0) -> ReplicateResult:
-    """Replicates ``first`` .. ``first + k - 1`` (seeds as one run of ``first + k`` draws)."""
+    """The built-in pass's replicates ``first`` .. ``first + k - 1`` of an in-memory scene
+    (seeds as one run of ``first + k`` draws), whatever engine ``opts`` names."""
+    from vulkan_pt.engine import pass_options
     from vulkan_pt.replicates import render_replicates
 
-    return render_replicates(scene, settings, k, _pass_options(opts), context=context,
-                             keep_images=True, first=first)
+    return render_replicates(scene, settings, k, pass_options(opts.engine_config()),
+                             context=context, keep_images=True, first=first)
+
+
+def engine_replicates(path: Path, settings: RenderSettings, k: int, opts: ValidateOptions,
+                      context: Any = None, first: int = 0) -> ReplicateResult:
+    """Replicates ``first`` .. ``first + k - 1`` of the scene file by the engine under test,
+    in this process."""
+    if context is not None:
+        seed_context(opts.device, context)
+    engine = opts.engine_under_test()
+    rendered = engine.render_range(Path(path).resolve(), settings, first, first + k)
+    return ReplicateResult.from_images(
+        "vulkan", rendered.images, rendered.seeds, settings.spp, rendered.seconds,
+        info=engine.info(rendered.counters), keep_images=True,
+        invalid_samples=invalid_samples(rendered.counters))
+
+
+def unsupported(paths: list[Path], opts: ValidateOptions) -> dict[Path, str]:
+    """The scenes the engine under test cannot render, with its reason: skipped, never judged
+    (the suite's level is still split over every scene named, so skipping never loosens it)."""
+    engine = opts.engine_under_test()
+    out = {}
+    for path in paths:
+        scene, _ = load_scene(path)
+        reason = engine.unsupported(Path(path).resolve(), scene)
+        if reason:
+            out[path] = reason
+    return out
 
 
 def mitsuba_replicates(scene: Scene, settings: RenderSettings, k: int,
@@ -209,34 +239,76 @@ def scene_budget(path: Path, opts: ValidateOptions
     return scene, manifest, budget, settings
 
 
+@dataclass(frozen=True)
+class EngineRequests:
+    """What one scene's verdict asks of the engine under test, fixed before anything renders
+    (the hand budget; --target-mdb sizes the test's spp from the pilot's outcome): the surface
+    mask's pilot, the weight pilot's replicates [0, pilot_replicates) and the test's
+    [0, replicates), each at its settings (whose seed is the request's master seed)."""
+
+    name: str
+    path: Path
+    surface: RenderSettings
+    pilot: RenderSettings
+    pilot_replicates: int
+    test: RenderSettings
+    replicates: int
+    reference: RenderSettings  # Mitsuba's side, for the record
+
+
+def budget_sides(budget: ValidateBudget, settings: RenderSettings,
+                 opts: ValidateOptions) -> tuple[RenderSettings, RenderSettings]:
+    """Both sides' test settings at the budget (scaled, or --budget in nominal seconds)."""
+    factor = opts.scale
+    if opts.budget_seconds is not None:  # nominal, not timed: a busy machine gets the same spp
+        per_spp = SAMPLE_COST["vulkan"] * budget.width * budget.height
+        factor = opts.budget_seconds / (per_spp * budget.spp * budget.replicates)
+    return (replace(settings, spp=max(1, round(budget.spp * factor))),
+            replace(settings, spp=max(1, round(budget.reference_spp * factor))))
+
+
+def pilot_seed(opts: ValidateOptions) -> int:
+    return (opts.master_seed + PILOT_SEED_OFFSET) % (1 << 32)
+
+
+def pilot_settings(test: RenderSettings, seed: int) -> RenderSettings:
+    """A weight pilot's settings: a quarter of the test's spp, the pilot's master seed."""
+    return replace(test, spp=max(1, test.spp // 4), seed=seed)
+
+
+def engine_requests(path: Path, opts: ValidateOptions) -> EngineRequests:
+    """The requests plan_scene and the scene's jobs will make of the engine under test."""
+    _, manifest, budget, settings = scene_budget(path, opts)
+    vk, mi = budget_sides(budget, settings, opts)
+    seed = pilot_seed(opts)
+    return EngineRequests(
+        name=manifest.name if manifest else Path(path).stem, path=Path(path),
+        surface=replace(settings, spp=PILOT_SPP, seed=seed), pilot=pilot_settings(vk, seed),
+        pilot_replicates=WEIGHT_PILOT_REPLICATES, test=vk, replicates=budget.replicates,
+        reference=mi)
+
+
 def plan_scene(path: Path, opts: ValidateOptions, context: Any,
                alpha: float | None = None) -> ScenePlan:
     """Budget from the manifest (or --budget in nominal seconds), then the weight pilot:
     a few replicates per side at a quarter of the test's spp, seeds offset by 2^31 from the
     test's, each side's replicate variance scaled to the test's spp and K (variance ~ 1 / spp),
-    restricted to pixels where the Vulkan pilot's first hit is a surface."""
-    from vulkan_pt.renderer import PassOptions, Renderer
-
+    restricted to pixels where the engine's first hit is a surface (engine.surface_mask)."""
     start = time.perf_counter()
     scene, manifest, budget, settings = scene_budget(path, opts)
-    pilot_seed = (opts.master_seed + PILOT_SEED_OFFSET) % (1 << 32)
-    pilot = Renderer(scene, replace(settings, spp=PILOT_SPP, seed=pilot_seed),
-                     PassOptions(max_clamp=0.0, shader_dir=opts.shader_dir, device=opts.device),
-                     context=context)
-    pilot.render(1)
-    pilot.render(PILOT_SPP)
-    surface = np.linalg.norm(pilot.normal(), axis=-1) > 0
-    factor = opts.scale
-    if opts.budget_seconds is not None:  # nominal, not timed: a busy machine gets the same spp
-        per_spp = SAMPLE_COST["vulkan"] * budget.width * budget.height
-        factor = opts.budget_seconds / (per_spp * budget.spp * budget.replicates)
-    vk = replace(settings, spp=max(1, round(budget.spp * factor)))
-    mi = replace(settings, spp=max(1, round(budget.reference_spp * factor)))
+    seed = pilot_seed(opts)
+    if context is not None:
+        seed_context(opts.device, context)
+    engine = opts.engine_under_test()
+    surface = engine.surface_mask(Path(path).resolve(), scene,
+                                  replace(settings, spp=PILOT_SPP, seed=seed))
+    if surface is None:  # the engine cannot say: every pixel counts
+        surface = np.ones((settings.height, settings.width), dtype=bool)
+    vk, mi = budget_sides(budget, settings, opts)
 
     k = WEIGHT_PILOT_REPLICATES
-    vk_p = replace(vk, spp=max(1, vk.spp // 4), seed=pilot_seed)
-    mi_p = replace(mi, spp=max(1, mi.spp // 4), seed=pilot_seed)
-    a = vulkan_replicates(scene, vk_p, k, opts, context)
+    vk_p, mi_p = pilot_settings(vk, seed), pilot_settings(mi, seed)
+    a = engine_replicates(path, vk_p, k, opts, context)
     b = mitsuba_replicates(scene, mi_p, k, opts)
     kv, km = budget.replicates, budget.reference_replicates
     weights = pilot_weights(b.mean, _pilot_variance(a, b, vk.spp, mi.spp, kv, km))
@@ -258,15 +330,16 @@ def plan_scene(path: Path, opts: ValidateOptions, context: Any,
 
 
 def executor_for(opts: ValidateOptions, context: Any) -> Executor:
-    """The options' engine, else this process on the caller's context."""
+    """The options' executor, else this process on the caller's context."""
     return opts.executor or LocalExecutor(context=context, device=opts.device)
 
 
-def provenance(side: str, context: Any = None) -> Provenance:
-    """What this process renders ``side`` with: the jobs' expected provenance (the Mitsuba
-    variant is chosen first, cuda_ad_rgb for a run on the GPU)."""
+def provenance(side: str, opts: ValidateOptions | None = None) -> Provenance:
+    """What this process renders ``side`` with: the jobs' expected provenance (the engine under
+    test's line; the Mitsuba variant is chosen first, cuda_ad_rgb for a run on the GPU)."""
     if side == "vulkan":
-        return local(vulkan_driver=context.driver_name)
+        assert opts is not None
+        return local(vulkan_driver=opts.engine_under_test().provenance())
     return local(mitsuba=True)
 
 
@@ -292,7 +365,8 @@ def start_scene(path: Path, alpha: float, opts: ValidateOptions, context: Any,
                           opts.use_cache, label=f"{plan.name} reference")
     test = SequentialTest(budget.replicates, budget.reference_replicates, alpha, plan.weights)
     return SceneJobs(plan.name, Path(path).resolve(), plan.vulkan, test, reference,
-                     opts.pass_config(), provenance("vulkan", context), plan=plan, say=say)
+                     opts.engine_config(), provenance("vulkan", opts), plan=plan, say=say,
+                     engine=opts.engine)
 
 
 def replicate_sets(plan: ScenePlan, side: str, masters: list[int], opts: ValidateOptions,
@@ -305,7 +379,8 @@ def replicate_sets(plan: ScenePlan, side: str, masters: list[int], opts: Validat
         groups = [split(plan.path.resolve(), "vulkan", replace(plan.vulkan, seed=m), 0,
                         plan.budget.replicates,
                         chunk(plan.budget.replicates, executor.parallelism),
-                        provenance("vulkan", context), opts.pass_config(), plan.name)
+                        provenance("vulkan", opts), opts.engine_config(), plan.name,
+                        opts.engine)
                   for m in masters]
         batches = gather(executor, [j for g in groups for j in g])
         out, i = [], 0
@@ -327,7 +402,7 @@ def replicate_sets(plan: ScenePlan, side: str, masters: list[int], opts: Validat
 
 def validate_scenes(paths: list[Path], alpha: float, opts: ValidateOptions, context: Any,
                     progress: Callable[[str], None] | None = None) -> Iterator[SceneReport]:
-    """Each scene's report, in order, as the scenes decide. On an engine of several workers the
+    """Each scene's report, in order, as the scenes decide. On an executor of several workers the
     next scene is planned and submitted while this one's jobs render."""
     executor = executor_for(opts, context)
     ahead = 1 if executor.parallelism == 1 else 2

@@ -15,8 +15,9 @@ from pathlib import Path
 
 import pytest
 
+from engines.contract import EngineConfig
 from oracle.executor.executors import DaskExecutor, JobError
-from oracle.executor.jobs import PassConfig, ReplicateJob
+from oracle.executor.jobs import ReplicateJob
 from oracle.executor.provenance import Provenance
 from scenes.settings import RenderSettings
 from tests.helpers.executor import where
@@ -69,7 +70,7 @@ def test_gpu_jobs_go_only_to_the_worker_that_advertises_a_gpu(cluster):
     ex = DaskExecutor(address, task=where)
     try:
         _wait_workers(ex, 2)
-        gpu = [replace(JOB, first=k, stop=k + 1, config=PassConfig(device="gpu"))
+        gpu = [replace(JOB, first=k, stop=k + 1, config=EngineConfig(device="gpu"))
                for k in range(8)]
         cuda = [replace(JOB, side="mitsuba", first=k, stop=k + 1,
                         provenance=Provenance("test", mitsuba="3.9.1 cuda_ad_rgb"))
@@ -93,7 +94,7 @@ def test_gpu_jobs_without_a_gpu_worker_are_refused_with_one_line(cluster):
     try:
         _wait_workers(ex, 1)
         with pytest.raises(JobError) as info:
-            ex.submit([replace(JOB, config=PassConfig(device="gpu"))])
+            ex.submit([replace(JOB, config=EngineConfig(device="gpu"))])
     finally:
         ex.close()
     assert "\n" not in str(info.value) and "--resources GPU=1" in str(info.value)

@@ -38,7 +38,7 @@ def test_a_biased_side_b_is_found_different(tmp_path):
 
     scene = small_manifest(tmp_path, spp=16, replicates=12, reference_replicates=12)
     opts = ValidateOptions()
-    side_a = opts.pass_config()
+    side_a = opts.engine_config()
     side_b = replace(side_a, max_clamp=0.05)  # clamps most of the lit floor's samples
     (r,) = compare_devices([scene], ALPHA, opts, {"lavapipe": open_context("lavapipe")},
                            side_a, side_b)
