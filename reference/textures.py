@@ -13,6 +13,9 @@ WRAP_MODES = {10497: "repeat", 33071: "clamp", 33648: "mirror"}
 
 def srgb_to_linear(u8: np.ndarray) -> np.ndarray:
     """Exact sRGB EOTF of 8-bit values, in float64."""
+    # The Mitsuba side's decode (it imports nothing of the Vulkan side, whose upload has its own
+    # table: vulkan_pt.gpu_scene.srgb_texels_to_linear); the Rosetta answer key writes out the
+    # specification's formula on [0, 1] values (oracle.verdicts.loader.closed_forms.srgb_eotf).
     c = np.asarray(u8, dtype=np.float64) / 255.0
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 

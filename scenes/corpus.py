@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scenes import procedural as pg
-from scenes import rosetta_closed_forms as cf
+from scenes import rosetta_parameters as rp
 from scenes import textures as tx
 from scenes.gltf_builder import CLAMP_TO_EDGE, MIRRORED_REPEAT, REPEAT, GltfBuilder, MaterialSpec
 from scenes.transforms import axis_angle, facing, look_at, trs_matrix
@@ -627,20 +627,23 @@ def gltf_encodings() -> SceneSpec:
 # -- Rosetta conventions: closed-form answers for what the loader decides ----------------------
 # Each scene is six emissive panels in front of a camera at the origin (no environment, no
 # light, base colours black, max_bounces 0: a panel's 4 % specular would otherwise mirror the
-# others' emission), laid out and judged by scenes/rosetta_closed_forms.py; the Vulkan
-# replicates are tested against that closed form, not against Mitsuba (both read the scene
-# through this loader, so no comparison of the two can see a convention it gets wrong).
+# others' emission), laid out by scenes/rosetta_parameters.py; the Vulkan replicates are tested
+# against the closed forms of oracle/verdicts/loader/closed_forms.py, not against Mitsuba (both
+# read the scene through this loader, so no comparison of the two can see a convention it gets
+# wrong).
 
 
 def _convention_scene(name: str, b: GltfBuilder, what: str) -> SceneSpec:
-    cam = b.add_camera(cf.YFOV, cf.WIDTH / cf.HEIGHT)
+    cam = b.add_camera(rp.YFOV, rp.WIDTH / rp.HEIGHT)
     b.add_node("camera", camera=cam)  # identity: at the origin looking along -Z, +Y up
     return SceneSpec(
-        name, b, None, cf.WIDTH, cf.HEIGHT, spp=16, max_bounces=0, directional_lights=None,
+        name, b, None, rp.WIDTH, rp.HEIGHT, spp=16, max_bounces=0, directional_lights=None,
         tests=["rosetta", "closed_form", "gltf_features"],
         description=f"{what} Camera at the origin looking along -Z, yfov 90 deg, aspect 1.5; "
                     "six panels in a 3 x 2 grid of 32-pixel cells, lit by nothing but their "
                     "own emission; each pixel's value is known in closed form "
+                    # the manifests' text, kept byte for byte: the answers now live in
+                    # oracle/verdicts/loader/closed_forms.py
                     "(scenes/rosetta_closed_forms.py).")
 
 
@@ -651,11 +654,11 @@ def _emitter(b: GltfBuilder, name: str, emission: Sequence[float], **extra: obje
 
 def rosetta_texture_transform() -> SceneSpec:
     b = GltfBuilder()
-    grid = b.add_texture("grid", cf.grid_texture())
+    grid = b.add_texture("grid", rp.grid_texture())
     card = pg.quad(1.0, 1.0)
-    params = (cf.TT_OFFSET, cf.TT_ROTATION, cf.TT_SCALE, cf.TT_EXAMPLE, cf.TT_ALL,
-              cf.TT_TEXCOORD)
-    for panel, ext in zip(cf.texture_transform_panels(), params, strict=True):
+    params = (rp.TT_OFFSET, rp.TT_ROTATION, rp.TT_SCALE, rp.TT_EXAMPLE, rp.TT_ALL,
+              rp.TT_TEXCOORD)
+    for panel, ext in zip(rp.LAYOUT["rosetta_texture_transform"], params, strict=True):
         mat = _emitter(b, panel.name, (1.0, 1.0, 1.0), emissive_texture=grid, texture_info={
             "emissiveTexture": {"texCoord": 0, "extensions": {"KHR_texture_transform": ext}}})
         uvs1 = np.ascontiguousarray(np.c_[1.0 - card.uvs[:, 0], card.uvs[:, 1]])
@@ -675,8 +678,8 @@ def rosetta_materials() -> SceneSpec:
     b = GltfBuilder()
     card = pg.quad(1.0, 1.0)
     back_card = pg.quad(2.0, 2.0)  # at z = -2 it covers the same 32-pixel cell
-    p = {panel.name: panel for panel in cf.material_panels()}
-    grey = b.add_texture("grey", np.full((4, 4, 3), cf.GREY_SRGB, np.uint8))
+    p = rp.cells("rosetta_materials")
+    grey = b.add_texture("grey", np.full((4, 4, 3), rp.GREY_SRGB, np.uint8))
 
     def put(name: str, mat: int, mesh: pg.MeshData = card, depth: float = 1.0,
             **node: object) -> None:
@@ -684,20 +687,20 @@ def rosetta_materials() -> SceneSpec:
         _object(b, f"{name}_{depth:g}", mesh, mat, translation=(x * depth, y * depth, -depth),
                 **node)
 
-    put("strength", _emitter(b, "strength", cf.EMISSIVE_FACTOR,
-                             emissive_strength=cf.EMISSIVE_STRENGTH))
+    put("strength", _emitter(b, "strength", rp.EMISSIVE_FACTOR,
+                             emissive_strength=rp.EMISSIVE_STRENGTH))
     put("emissive_srgb", _emitter(b, "emissive_srgb", (1.0, 1.0, 1.0), emissive_texture=grey))
-    behind = _emitter(b, "behind", cf.MASK_BEHIND)
-    for name, alpha in (("mask_default_cut", cf.MASK_ALPHA_BELOW),
-                        ("mask_at_cutoff", cf.MASK_ALPHA_AT)):
+    behind = _emitter(b, "behind", rp.MASK_BEHIND)
+    for name, alpha in (("mask_default_cut", rp.MASK_ALPHA_BELOW),
+                        ("mask_at_cutoff", rp.MASK_ALPHA_AT)):
         front = b.add_material(MaterialSpec(name, base_color=(0.0, 0.0, 0.0, alpha),
-                                            emissive=cf.MASK_FRONT, alpha_mode="MASK",
+                                            emissive=rp.MASK_FRONT, alpha_mode="MASK",
                                             alpha_cutoff=None))  # the default is tested
         put(name, front)
         put(name, behind, back_card, depth=2.0)
     turned = axis_angle((0, 1, 0), 180.0)  # facing -Z: the camera sees its back
-    put("single_sided_back", _emitter(b, "single_sided", cf.SIDES_EMISSION), rotation=turned)
-    put("double_sided_back", _emitter(b, "double_sided", cf.SIDES_EMISSION, double_sided=True),
+    put("single_sided_back", _emitter(b, "single_sided", rp.SIDES_EMISSION), rotation=turned)
+    put("double_sided_back", _emitter(b, "double_sided", rp.SIDES_EMISSION, double_sided=True),
         rotation=turned)
     return _convention_scene(
         "rosetta_materials", b,
@@ -710,14 +713,14 @@ def rosetta_materials() -> SceneSpec:
 
 def rosetta_geometry() -> SceneSpec:
     b = GltfBuilder()
-    p = {panel.name: panel for panel in cf.geometry_panels()}
-    glow = {name: _emitter(b, name, panel.radiance) for name, panel in p.items()}
+    p = rp.cells("rosetta_geometry")
+    glow = {name: _emitter(b, name, rp.GEOMETRY_EMISSION[name]) for name in p}
     x, y, z = p["trs"].world_centre()
     _object(b, "trs", pg.quad(1.0, 1.0), glow["trs"], translation=(x, y, z),
-            rotation=axis_angle((0, 0, 1), 90.0), scale=cf.TRS_SCALE)
+            rotation=axis_angle((0, 0, 1), 90.0), scale=rp.TRS_SCALE)
     # KHR_mesh_quantization: normalized unsigned byte positions from the cell's lower left.
     b.use_extension("KHR_mesh_quantization")
-    e = cf.U8_EXTENT
+    e = rp.U8_EXTENT
     u8 = np.array([[0, e, 0], [e, e, 0], [0, 0, 0], [e, 0, 0]], np.uint8)  # TL, TR, BL, BR
     quad = pg.quad(1.0, 1.0)
     mesh = b.add_mesh("u8_positions", u8, quad.indices, glow["u8_positions"],
@@ -728,9 +731,9 @@ def rosetta_geometry() -> SceneSpec:
     half = pg.quad_from_frame((-0.25, 0, 0), (0.25, 0, 0), (0, 0.5, 0))
     mesh = b.add_mesh("sparse", half.positions, half.indices, glow["sparse"],
                       normals=half.normals)
-    moved = half.positions[list(cf.SPARSE_INDICES)].copy()
-    moved[:, 0] = cf.SPARSE_X
-    b.add_sparse(b.mesh_accessor(mesh, "POSITION"), cf.SPARSE_INDICES, moved)
+    moved = half.positions[list(rp.SPARSE_INDICES)].copy()
+    moved[:, 0] = rp.SPARSE_X
+    b.add_sparse(b.mesh_accessor(mesh, "POSITION"), rp.SPARSE_INDICES, moved)
     b.add_node("sparse", mesh=mesh, translation=p["sparse"].world_centre())
     x, y, z = p["matrix"].world_centre()
     _object(b, "matrix", pg.quad(1.0, 1.0), glow["matrix"],

@@ -33,8 +33,9 @@ STAGES = {
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
 
 
-def cache_dir() -> Path:
-    return cache_root() / "spirv"
+def cache_dir(root: Path | None = None) -> Path:
+    """The SPIR-V cache under the cache root ``root`` (None: vpt_common.cache.cache_root())."""
+    return (root if root is not None else cache_root()) / "spirv"
 
 
 @lru_cache(maxsize=1)
@@ -73,14 +74,16 @@ def source_hash(stage_file: Path) -> str:
     return h.hexdigest()
 
 
-def compile_glsl(stage_file: Path, defines: dict[str, str] | None = None) -> bytes:
-    """Compiles one stage (or compute kernel) to SPIR-V, from the cache when unchanged."""
+def compile_glsl(stage_file: Path, defines: dict[str, str] | None = None, *,
+                 cache: Path | None = None) -> bytes:
+    """Compiles one stage (or compute kernel) to SPIR-V, from the cache when unchanged; the
+    cache lives under the cache root ``cache`` (None: the user's, vpt_common.cache)."""
     stage_file = Path(stage_file)
     defines = defines or {}
     key = source_hash(stage_file)
     if defines:
         key = hashlib.sha256((key + repr(sorted(defines.items()))).encode()).hexdigest()
-    out = cache_dir() / f"{stage_file.name}.{key[:32]}.spv"
+    out = cache_dir(cache) / f"{stage_file.name}.{key[:32]}.spv"
     if out.exists():
         return out.read_bytes()
     with atomic_file(out) as tmp:

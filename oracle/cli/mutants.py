@@ -1,10 +1,10 @@
 """`vpt mutants`: the defect catalogue run through the battery — every deliberate shader bug must
 be caught, and the clean shaders must pass the same checks.
 
-Image-level entries (vulkan_pt/harness/image_mutations.py) go through `vpt validate` on the
-scenes they name; shader-level entries (vulkan_pt/harness/mutations.py) through their named
+Image-level entries (oracle/catalogues/vpt_images.py) go through `vpt validate` on the
+scenes they name; shader-level entries (oracle/catalogues/vpt_shaders.py) through their named
 shader checks (oracle/shader_checks/registry.py, the companions CI runs); loader entries
-(oracle/verdicts/loader/catalogue.py, `--level loader`, not part of `both`) through the loader
+(oracle/catalogues/loader.py, `--level loader`, not part of `both`) through the loader
 checks they name, closed forms that `vpt validate` cannot see. Exit status 0 when every defect is
 caught and the clean shaders (clean loader) pass, 1 otherwise.
 """
@@ -17,6 +17,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+from oracle.catalogues.loader import LOADER_MUTATIONS
+from oracle.catalogues.vpt_images import IMAGE_MUTATIONS
+from oracle.catalogues.vpt_shaders import MUTATIONS
 from oracle.cli.common import add_executor_options, open_executor, require, write_json
 from oracle.cli.output_paths import check_output_file
 from oracle.stats.levels import LEVELS
@@ -29,11 +32,8 @@ from oracle.verdicts.image.mutants import (
     validate_clean,
 )
 from oracle.verdicts.image.validate import ValidateOptions, corpus, scene_alpha
-from oracle.verdicts.loader.catalogue import LOADER_MUTATIONS
 from oracle.verdicts.shader_battery import run_battery
 from scenes.errors import InputError
-from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
-from vulkan_pt.harness.mutations import MUTATIONS
 
 
 def register(sub: argparse._SubParsersAction) -> None:

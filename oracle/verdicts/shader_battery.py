@@ -4,30 +4,28 @@ albedo against the Mitsuba plugin, MIS, alias table and env pdf, sampler), the v
 the CI tests of the shader checks call and assert on.
 
 Two modes: the checks on the shaders (``companions=False``), or the catalogue's companions
-(each mutation of vulkan_pt/harness/mutations.py applied to a copy of the shaders, and every
+(each mutation of oracle/catalogues/vpt_shaders.py applied to a copy of the shaders, and every
 selected check it names run on it: the companion passes when its check rejects the mutant).
 """
 
 from __future__ import annotations
 
 import math
-import os
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
 
+from oracle.catalogues.vpt_shaders import MUTATIONS, mutated_shader_dir
 from oracle.shader_checks.mitsuba_albedo import PluginUnavailableError
 from oracle.shader_checks.registry import ShaderCheck, select
 from oracle.shader_checks.session import ShaderSession
 from oracle.stats.checks import CheckResult
-from vulkan_pt.harness.mutations import MUTATIONS, mutated_shader_dir
 
 
 @dataclass
@@ -98,22 +96,6 @@ class BatteryRun:
                 for c in tqdm(select(checks), desc="shader checks", **bar)]
 
 
-@contextmanager
-def _scratch_kernel_cache() -> Iterator[None]:
-    """SPIR-V and kernel staging in a scratch folder while mutants compile: each mutant is a
-    new shader directory whose kernels would otherwise stay in the user's cache."""
-    old = os.environ.get("VPT_CACHE_DIR")
-    with tempfile.TemporaryDirectory(prefix="vpt-mutants-") as tmp:
-        os.environ["VPT_CACHE_DIR"] = tmp
-        try:
-            yield
-        finally:
-            if old is None:
-                os.environ.pop("VPT_CACHE_DIR", None)
-            else:
-                os.environ["VPT_CACHE_DIR"] = old
-
-
 def run_battery(shader_dir: Path | None, checks: Iterable[str] | None = None, *,
                 companions: bool = False, mutations: Iterable[str] | None = None,
                 context: Any = None, dump_dir: Path | None = None, progress: bool = True
@@ -137,9 +119,11 @@ def run_battery(shader_dir: Path | None, checks: Iterable[str] | None = None, *,
     wanted = None if mutations is None else set(mutations)
     plan = [(m, cs) for m, cs in plan if cs and (wanted is None or m.name in wanted)]
     out = []
-    with _scratch_kernel_cache():
+    # Each mutant is a new shader directory: its kernel staging and SPIR-V go to a scratch cache
+    # root, passed down, so none of them stays in the user's cache.
+    with tempfile.TemporaryDirectory(prefix="vpt-mutants-") as scratch:
         for m, cs in tqdm(plan, desc="catalogue mutants", **bar):
             with mutated_shader_dir(m, source=shader_dir) as d:
-                session = ShaderSession(context, d)
+                session = ShaderSession(context, d, cache=Path(scratch))
                 out += [_result(c, lambda c=c, s=session: c.reject(s), m.name) for c in cs]
     return out

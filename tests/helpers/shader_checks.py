@@ -8,11 +8,11 @@ from typing import Any
 
 import pytest
 
+from oracle.catalogues.vpt_shaders import caught_by
 from oracle.shader_checks.mitsuba_albedo import PluginUnavailableError
 from oracle.shader_checks.registry import CHECKS, COMPANION_IDS
 from oracle.shader_checks.session import ShaderSession
 from oracle.stats.checks import CheckResult
-from vulkan_pt.harness.mutations import caught_by
 
 
 def run(session: ShaderSession, name: str, reject: bool = False) -> CheckResult:

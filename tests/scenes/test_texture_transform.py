@@ -1,7 +1,7 @@
 """KHR_texture_transform as the loader decodes it, against the extension's words: the example
 (offset (0, 1), rotation pi/2, scale 0.5) "utilizes only the lower left quadrant of the source
 image, rotated clockwise 90 deg", T R S order, and texCoord overriding the textureInfo's. The
-closed form (scenes/rosetta_closed_forms.uv_matrix) is pinned to the example first, then the
+closed form (oracle/verdicts/loader/closed_forms.uv_matrix) is pinned to the example first, then the
 loader's matrix of each parameter alone and together is compared with it."""
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracle.verdicts.loader import closed_forms as cf
 from oracle.verdicts.loader.checks import run_check
 from scenes import procedural as pg
-from scenes import rosetta_closed_forms as cf
 from scenes.gltf_builder import GltfBuilder, MaterialSpec
 from scenes.gltf_loader import load_gltf
 

@@ -1,2 +1,3 @@
 """Test machinery: how the oracle reaches into the subject (compute kernels over the real GLSL
-includes, the mutation catalogue). Not part of the renderer."""
+includes). Not part of the renderer; the defects planted in it are the oracle's
+(oracle/catalogues/)."""

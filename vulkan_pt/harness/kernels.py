@@ -5,10 +5,13 @@ Staging. The kernels ``#include "include/brdf.glsl"`` etc. relative to themselve
 include functions the ray-tracing stages call (``shading_mis`` calls the closest-hit's
 ``env_nee`` and ``brdf_continuation`` and the miss shader's ``env_miss_radiance``), with shims
 for what a stage would supply. For a shader directory D (default ``vulkan_pt/shaders``; tests
-pass mutated copies) the harness makes a staging directory (under the SPIR-V cache root, one per
+pass mutated copies) the harness makes a staging directory (under the cache root, one per
 D) holding copies of the kernel files and a symlink ``include -> D/include``, so glslang compiles
 D's very files, not copies of them. SPIR-V is cached by content
-(:func:`vulkan_pt.shader_compiler.compile_glsl`), so restaging costs nothing.
+(:func:`vulkan_pt.shader_compiler.compile_glsl`), so restaging costs nothing. The cache root is a
+parameter (``cache``; None: the user's, vpt_common.cache): a caller compiling throwaway copies
+(the defect catalogue's mutants) passes a scratch folder, so none of them stays in the user's
+cache.
 
 Arrays: every argument broadcasts against the others (numpy rules); results are float32 /
 uint32 arrays of the broadcast length. Directions are in the BRDF's local frame (normal +Z)
@@ -43,14 +46,14 @@ LOBES = ("combined", "specular", "diffuse")
 _staged: set[Path] = set()
 
 
-def stage_dir(shader_dir: Path | None = None) -> Path:
+def stage_dir(shader_dir: Path | None = None, cache: Path | None = None) -> Path:
     """The staging directory of ``shader_dir``, refreshed once per process. It lives under the
-    SPIR-V cache root at a name derived from the shader directory's path, so that the same
+    cache root ``cache`` at a name derived from the shader directory's path, so that the same
     directory stages to the same place (and hits the SPIR-V cache) run after run."""
     src = Path(shader_dir if shader_dir is not None else DEFAULT_SHADER_DIR).resolve()
     check_shader_dir(src)
     key = hashlib.sha256(str(src).encode()).hexdigest()[:16]
-    dest = cache_root() / "kernel-stage" / key
+    dest = (cache if cache is not None else cache_root()) / "kernel-stage" / key
     if dest not in _staged:
         dest.mkdir(parents=True, exist_ok=True)
         for f in KERNEL_DIR.iterdir():
@@ -66,9 +69,11 @@ def stage_dir(shader_dir: Path | None = None) -> Path:
     return dest
 
 
-def compile_kernel(name: str, shader_dir: Path | None = None) -> bytes:
-    """SPIR-V of ``kernels/<name>.comp`` against ``shader_dir``'s includes."""
-    return compile_glsl(stage_dir(shader_dir) / f"{name}.comp")
+def compile_kernel(name: str, shader_dir: Path | None = None, cache: Path | None = None
+                   ) -> bytes:
+    """SPIR-V of ``kernels/<name>.comp`` against ``shader_dir``'s includes, staged and cached
+    under the cache root ``cache`` (None: the user's)."""
+    return compile_glsl(stage_dir(shader_dir, cache) / f"{name}.comp", cache=cache)
 
 
 class Kernel:
@@ -76,12 +81,12 @@ class Kernel:
     ``push_format`` (little-endian struct codes, std430 scalars), 1-D thread index."""
 
     def __init__(self, ctx: Any, name: str, buffer_count: int, push_format: str,
-                 shader_dir: Path | None = None) -> None:
+                 shader_dir: Path | None = None, cache: Path | None = None) -> None:
         from vulkan_pt import _core
 
         self.push_format = "<" + push_format
         self.kernel = _core.ComputeKernel(
-            ctx, compile_kernel(name, shader_dir), buffer_count,
+            ctx, compile_kernel(name, shader_dir, cache), buffer_count,
             push_constant_bytes=struct.calcsize(self.push_format),
         )
 
@@ -144,8 +149,9 @@ class BrdfKernels:
     OPS: ClassVar[dict[str, int]] = {"combined": 0, "specular": 1, "diffuse": 2}
     OP_EVAL = 3
 
-    def __init__(self, ctx: Any, shader_dir: Path | None = None) -> None:
-        self.kernel = Kernel(ctx, "brdf", 2, "II", shader_dir)
+    def __init__(self, ctx: Any, shader_dir: Path | None = None, cache: Path | None = None
+                 ) -> None:
+        self.kernel = Kernel(ctx, "brdf", 2, "II", shader_dir, cache)
 
     def _inputs(self, m: BrdfMaterial, wo: Any, x: np.ndarray, n: int) -> np.ndarray:
         inp = np.zeros((n, 12), dtype=np.float32)
@@ -247,9 +253,10 @@ class EnvEvalResult:
 class EnvKernels:
     OP_SAMPLE, OP_EVALUATE = 0, 1
 
-    def __init__(self, ctx: Any, table: EnvTable, shader_dir: Path | None = None) -> None:
+    def __init__(self, ctx: Any, table: EnvTable, shader_dir: Path | None = None,
+                 cache: Path | None = None) -> None:
         self.table = table
-        self.kernel = Kernel(ctx, "env", 6, "IIIIfff", shader_dir)
+        self.kernel = Kernel(ctx, "env", 6, "IIIIfff", shader_dir, cache)
         self._dummy_f = np.zeros(3, dtype=np.float32)
         self._dummy_u = np.zeros(1, dtype=np.uint32)
 
@@ -290,7 +297,8 @@ class RandomKernels:
     OP_RAND, OP_SOBOL, OP_UNIT_FLOAT = 0, 1, 2
 
     def __init__(self, ctx: Any, shader_dir: Path | None = None,
-                 sobol_v: np.ndarray | None = None, blue_noise: np.ndarray | None = None) -> None:
+                 sobol_v: np.ndarray | None = None, blue_noise: np.ndarray | None = None,
+                 cache: Path | None = None) -> None:
         from vulkan_pt.sampler import (
             blue_noise_offsets_u32,
             blue_noise_texture,
@@ -303,7 +311,7 @@ class RandomKernels:
             blue_noise = blue_noise_offsets_u32(blue_noise_texture())
         self.sobol_v = np.ascontiguousarray(sobol_v, dtype=np.uint32).reshape(-1)
         self.blue_noise = np.ascontiguousarray(blue_noise, dtype=np.uint32).reshape(-1)
-        self.kernel = Kernel(ctx, "random", 4, "II", shader_dir)
+        self.kernel = Kernel(ctx, "random", 4, "II", shader_dir, cache)
 
     def _run(self, op: int, dims: Any, sample_index: Any = 0, pixel: Any = (0, 0),
              frame_seed: Any = 0, seed_key: Any = 0, use_pcg: Any = False) -> np.ndarray:
@@ -339,8 +347,9 @@ class RandomKernels:
 
 # ---- MIS ---------------------------------------------------------------------------------------
 class MisKernels:
-    def __init__(self, ctx: Any, shader_dir: Path | None = None) -> None:
-        self.kernel = Kernel(ctx, "mis", 2, "I", shader_dir)
+    def __init__(self, ctx: Any, shader_dir: Path | None = None, cache: Path | None = None
+                 ) -> None:
+        self.kernel = Kernel(ctx, "mis", 2, "I", shader_dir, cache)
 
     def power_heuristic(self, a: Any, b: Any) -> tuple[np.ndarray, np.ndarray]:
         """(power_heuristic(a, b), power_heuristic(b, a))."""
@@ -375,9 +384,10 @@ class ShadingMisKernels:
     functions the stages call (glsl/shading_mis.comp). Results: a dict of (n, 4) float32 arrays
     named as the fields of ShadeOut."""
 
-    def __init__(self, ctx: Any, table: EnvTable, shader_dir: Path | None = None) -> None:
+    def __init__(self, ctx: Any, table: EnvTable, shader_dir: Path | None = None,
+                 cache: Path | None = None) -> None:
         self.table = table
-        self.kernel = Kernel(ctx, "shading_mis", 6, "IIIIfff", shader_dir)
+        self.kernel = Kernel(ctx, "shading_mis", 6, "IIIIfff", shader_dir, cache)
 
     def run(self, x: ShadingInputs) -> dict[str, np.ndarray]:
         n = len(x.r_env)

@@ -7,24 +7,23 @@ the catalogue means: clean passes, every mutant fails."""
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from oracle.catalogues.loader import mutated_scenes
+from oracle.catalogues.mutation import Mutation
+from oracle.catalogues.vpt_shaders import mutated_shader_dir
 from oracle.verdicts.image.validate import (
     SCENES_DIR,
     ValidateOptions,
     validate_scene,
     validate_scenes,
 )
-from vulkan_pt.harness.mutations import Mutation, apply, mutated_shader_dir
 
 
 @dataclass
@@ -81,24 +80,10 @@ def validate_clean(scenes: list[str], alpha: float, opts: ValidateOptions,
 
 
 
-# ---- the loader catalogue (oracle/verdicts/loader/catalogue.py) ---------------------------
+# ---- the loader catalogue (oracle/catalogues/loader.py) ------------------------------------
 # Each entry is applied to a copy of the `scenes` package and its named loader checks run in a
 # process of their own that imports that copy (oracle/verdicts/loader/runner.py); the defect is
 # caught by every check that fails. The clean package must pass the same checks.
-
-
-@contextmanager
-def mutated_scenes(*mutations: Mutation) -> Iterator[Path]:
-    """A temporary folder holding a copy of the ``scenes`` package with ``mutations`` applied."""
-    import scenes
-
-    source = Path(scenes.__file__).resolve().parent
-    with tempfile.TemporaryDirectory(prefix="vpt-loader-mutant-") as tmp:
-        copy = shutil.copytree(source, Path(tmp) / "scenes",
-                               ignore=shutil.ignore_patterns("__pycache__"))
-        for m in mutations:
-            apply(m, copy)
-        yield Path(tmp)
 
 
 def run_loader_checks(parent: Path, checks: list[str]) -> dict[str, dict[str, Any]]:

@@ -1,10 +1,11 @@
 """Checks of the conventions the shared loader decides, each against an answer neither renderer
-computes: the loader's decoded values against the closed forms of scenes/rosetta_closed_forms.py
-and the glTF specification's words (cheap, no rendering), and the Rosetta convention scenes
+computes: the loader's decoded values against the Rosetta scenes' parameters
+(scenes/rosetta_parameters.py), their closed forms (oracle/verdicts/loader/closed_forms.py) and
+the glTF specification's words (cheap, no rendering), and the Rosetta convention scenes
 rendered by the Vulkan pass against their closed-form images (``rosetta:NAME``).
 
 Each check is a function returning a :class:`LoaderCheck`; ``CHECKS`` maps its name to it. The
-loader defect catalogue (oracle/verdicts/loader/catalogue.py) names, for every deliberate defect,
+loader defect catalogue (oracle/catalogues/loader.py) names, for every deliberate defect,
 the checks that must reject it; the tests call the same functions on the clean loader.
 """
 
@@ -21,9 +22,10 @@ from typing import Any
 import numpy as np
 
 import scenes
+from oracle.verdicts.loader import closed_forms as cf
 from scenes import load_gltf
 from scenes import procedural as pg
-from scenes import rosetta_closed_forms as cf
+from scenes import rosetta_parameters as rp
 from scenes.gltf_builder import GltfBuilder, MaterialSpec
 from scenes.model import Scene
 
@@ -85,7 +87,8 @@ def texcoord_override() -> LoaderCheck:
     scene = _corpus("rosetta_texture_transform")
     got = {m.name.split("/")[0]: scene.materials[m.material].emissive_texture.texcoord
            for m in scene.meshes}
-    want = {p.name: (1 if p.name == "texcoord" else 0) for p in cf.texture_transform_panels()}
+    want = {c.name: (1 if c.name == "texcoord" else 0)
+            for c in rp.LAYOUT["rosetta_texture_transform"]}
     return _outcome([f"{k}: TEXCOORD_{got.get(k)}, want {v}" for k, v in want.items()
                      if got.get(k) != v], "the extension's texCoord 1 wins over the info's 0")
 
@@ -133,10 +136,10 @@ def emissive_strength() -> LoaderCheck:
     """Emission = emissiveFactor x KHR_materials_emissive_strength."""
     scene = _corpus("rosetta_materials")
     mat = next(m for m in scene.materials if m.name == "strength")
-    want = tuple(f * cf.EMISSIVE_STRENGTH for f in cf.EMISSIVE_FACTOR)
+    want = tuple(f * rp.EMISSIVE_STRENGTH for f in rp.EMISSIVE_FACTOR)
     ok = np.allclose(mat.emissive, want, rtol=1e-9)
     return _outcome([] if ok else [f"emissive {mat.emissive}, want {want}"],
-                    f"emissive {want} = factor x strength {cf.EMISSIVE_STRENGTH}")
+                    f"emissive {want} = factor x strength {rp.EMISSIVE_STRENGTH}")
 
 
 def material_defaults() -> LoaderCheck:
@@ -171,11 +174,11 @@ def node_transforms() -> LoaderCheck:
     """World = parent x child; a node's local matrix is T x R x S; ``matrix`` is column-major."""
     scene = _corpus("rosetta_geometry")
     worlds = _instances_by_mesh(scene)
-    p = {panel.name: panel for panel in cf.geometry_panels()}
+    p = rp.cells("rosetta_geometry")
     rz90 = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # +90 deg about +Z
     failures = []
     trs = worlds["trs"]
-    if not (np.allclose(trs[:3, :3], rz90 @ np.diag(cf.TRS_SCALE), atol=1e-6)
+    if not (np.allclose(trs[:3, :3], rz90 @ np.diag(rp.TRS_SCALE), atol=1e-6)
             and np.allclose(trs[:3, 3], p["trs"].world_centre())):
         failures.append(f"TRS node: {np.round(trs[:3], 4).tolist()}, want T R S")
     x, y, z = p["matrix"].world_centre()
@@ -234,24 +237,24 @@ def sparse_substitution() -> LoaderCheck:
     """Sparse values replace the base at exactly the listed indices."""
     scene = _corpus("rosetta_geometry")
     mesh = next(m for m in scene.meshes if m.name.startswith("sparse/"))
-    moved = list(cf.SPARSE_INDICES)
+    moved = list(rp.SPARSE_INDICES)
     kept = [i for i in range(len(mesh.positions)) if i not in moved]
     failures = []
-    if not np.allclose(mesh.positions[moved, 0], cf.SPARSE_X):
-        failures.append(f"substituted x {mesh.positions[moved, 0].tolist()}, want {cf.SPARSE_X}")
+    if not np.allclose(mesh.positions[moved, 0], rp.SPARSE_X):
+        failures.append(f"substituted x {mesh.positions[moved, 0].tolist()}, want {rp.SPARSE_X}")
     if not np.allclose(mesh.positions[kept, 0], -0.5):
         failures.append(f"untouched x {mesh.positions[kept, 0].tolist()}, want -0.5")
-    return _outcome(failures, f"vertices {moved} moved to x = {cf.SPARSE_X}, the rest kept")
+    return _outcome(failures, f"vertices {moved} moved to x = {rp.SPARSE_X}, the rest kept")
 
 
 def camera_yfov() -> LoaderCheck:
     """A perspective camera's yfov is the vertical field of view in radians; an identity node
     puts it at the origin looking along -Z."""
     failures = []
-    for name in cf.PANELS:
+    for name in rp.LAYOUT:
         cam = _corpus(name).camera
-        if cam is None or not math.isclose(cam.yfov, cf.YFOV, rel_tol=1e-9):
-            failures.append(f"{name}: yfov {None if cam is None else cam.yfov}, want {cf.YFOV}")
+        if cam is None or not math.isclose(cam.yfov, rp.YFOV, rel_tol=1e-9):
+            failures.append(f"{name}: yfov {None if cam is None else cam.yfov}, want {rp.YFOV}")
         elif not np.allclose(cam.to_world, np.eye(4)):
             failures.append(f"{name}: camera pose is not the identity")
     return _outcome(failures, "yfov pi/2 radians, identity pose")

@@ -1,4 +1,4 @@
-"""The Rosetta convention scenes judged against their closed forms (scenes/rosetta_closed_forms.py),
+"""The Rosetta convention scenes judged against their closed forms (closed_forms.py beside it),
 not against Mitsuba: both renderers read a scene through one loader, so a convention it gets
 wrong renders alike on both sides, and only an answer neither computes can see it.
 
@@ -28,7 +28,7 @@ from scipy.stats import t as student_t
 
 from oracle.stats.corrections import sidak
 from oracle.stats.levels import LEVELS
-from scenes import rosetta_closed_forms as cf
+from oracle.verdicts.loader import closed_forms as cf
 
 EXACT_TOLERANCE = 1e-5  # absolute, linear radiance; measured worst 4.8e-7 (rosetta_materials)
 REPLICATES = 8

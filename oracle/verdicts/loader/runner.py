@@ -1,9 +1,14 @@
 """Runs loader checks against a (mutated) copy of the ``scenes`` package, in a process of its own:
 ``python -m oracle.verdicts.loader.runner COPY_PARENT CHECK ...`` prints one JSON line per check.
 
-The copy must win over the installed ``scenes`` for every submodule, and an editable install
-resolves known module names with a finder of its own ahead of ``sys.path``: so a finder placed
-first on ``sys.meta_path`` answers every ``scenes`` import from the copy.
+The copy is named explicitly (COPY_PARENT), and this process is the isolation: the copy's modules
+import one another as ``scenes.*`` (absolute imports, as the installed package's do), so it can
+only run under the name ``scenes``, and one interpreter holds one ``scenes``. No library code
+swaps it: this process exists to run the copy, chooses once where ``scenes`` comes from, before
+anything imports it, and refuses to start otherwise. The copy must win over the installed
+package for every submodule, and an editable install resolves known module names with a finder
+of its own ahead of ``sys.path``: so a finder placed first on ``sys.meta_path`` answers every
+``scenes`` import from the copy.
 """
 
 from __future__ import annotations

@@ -9,8 +9,8 @@ import json
 import numpy as np
 import pytest
 
+from oracle.catalogues.vpt_shaders import MUTATIONS, mutated_shader_dir
 from oracle.cli.main import main
-from vulkan_pt.harness.mutations import MUTATIONS, mutated_shader_dir
 
 SAMPLES = ["--env-samples", "200000"]  # a fifth of CI's: enough for the mutants below
 

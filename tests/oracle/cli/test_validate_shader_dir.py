@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
+from oracle.catalogues.vpt_lights import LIGHT_MUTATIONS
+from oracle.catalogues.vpt_shaders import BY_NAME, mutated_shader_dir
 from oracle.cli.main import main
-from vulkan_pt.harness.image_mutations_lights import LIGHT_MUTATIONS
-from vulkan_pt.harness.mutations import BY_NAME, mutated_shader_dir
 
 SCENES = Path(__file__).resolve().parents[3] / "scenes"
 ROUNDING = BY_NAME["unit_float_rounds_to_one"]  # caught by sampler_range alone

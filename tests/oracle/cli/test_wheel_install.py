@@ -28,8 +28,9 @@ from pathlib import Path
 
 import pytest
 
+from oracle.catalogues.mutation import apply
+from oracle.catalogues.vpt_shaders import BY_NAME
 from oracle.verdicts.shader_battery import run_battery
-from vulkan_pt.harness.mutations import BY_NAME, apply
 
 REPO = Path(__file__).resolve().parents[3]
 PACKAGES = ("oracle", "reference", "scenes", "vulkan_pt")

@@ -22,14 +22,14 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from oracle.catalogues.vpt_images import IMAGE_MUTATIONS
+from oracle.catalogues.vpt_shaders import mutated_shader_dir
 from oracle.cli.main import main
 from oracle.cli.report_steps import CHI2_SHOWN, QUICK, QUICK_STRESS, STEPS
 from oracle.report.data import resolve
 from oracle.report.html import fmt
 from oracle.verdicts.convergence.converge import ConvergeConfig
 from tests.helpers.paths import SCENES
-from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
-from vulkan_pt.harness.mutations import mutated_shader_dir
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed")

@@ -4,7 +4,7 @@ The checks themselves are library code (oracle/shader_checks/registry.py); these
 and assert.
 
 Every statistical test has a companion parametrised over the catalogue entries
-(vulkan_pt/harness/mutations.py) whose ``caught_by`` names it: it compiles a mutated copy of the
+(oracle/catalogues/vpt_shaders.py) whose ``caught_by`` names it: it compiles a mutated copy of the
 shader directory and asserts that the same check rejects it.
 """
 
@@ -16,8 +16,9 @@ from pathlib import Path
 
 import pytest
 
+from oracle.catalogues.mutation import Mutation
+from oracle.catalogues.vpt_shaders import mutated_shader_dir
 from oracle.shader_checks.session import ShaderSession
-from vulkan_pt.harness.mutations import Mutation, mutated_shader_dir
 
 SHADER_DIR_ENV = "VPT_SHADER_DIR"
 

@@ -1,13 +1,16 @@
 """BatteryRun (oracle.verdicts.shader_battery): a check's stopping form fails only where the
 check fails (same test, same per-test level, on part of its points or maps), passes on the
-built-in shaders, and the full check after it reuses what it computed."""
+built-in shaders, and the full check after it reuses what it computed; the companions compile
+their mutants under a scratch cache root, never the user's."""
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
+from oracle.catalogues.vpt_shaders import BY_NAME, mutated_shader_dir
 from oracle.verdicts.shader_battery import BatteryRun
-from vulkan_pt.harness.mutations import BY_NAME, mutated_shader_dir
 
 
 @pytest.fixture(scope="module")
@@ -32,3 +35,17 @@ def test_stopping_forms_pass_on_the_built_in_shaders(ctx):
     run = BatteryRun(None, ctx)
     for name in ("env_chi2_direction", "sampler_range", "mis_weights_sum"):
         assert run.decisive(name).passed, name
+
+
+def test_companions_compile_their_mutants_outside_the_users_cache(ctx, monkeypatch, tmp_path):
+    """The mutants' kernel staging and SPIR-V go to a scratch cache root passed down to the
+    kernels; the user's cache ($VPT_CACHE_DIR here) and the variable itself stay as they were."""
+    from oracle.verdicts.shader_battery import run_battery
+
+    monkeypatch.setenv("VPT_CACHE_DIR", str(tmp_path))
+    res = run_battery(None, ["sampler_range"], companions=True,
+                      mutations=["unit_float_rounds_to_one"], context=ctx, progress=False)
+    assert [r.name for r in res] == ["sampler_range_rejects[unit_float_rounds_to_one]"]
+    assert res[0].passed, res[0].message
+    assert not list(tmp_path.glob("kernel-stage/*")) and not list(tmp_path.glob("spirv/*"))
+    assert os.environ["VPT_CACHE_DIR"] == str(tmp_path)

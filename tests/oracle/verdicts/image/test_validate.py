@@ -259,11 +259,12 @@ def test_techniques_differ_in_noise_and_a_broken_one_fails(ctx, cache):
         images = vulkan_replicates(plan.scene, plan.vulkan, plan.budget.replicates, o, ctx).images
         se[t] = float(np.sqrt(images.astype(np.float64).mean(axis=(1, 2, 3)).var(ddof=1)))
     assert len(set(se.values())) == 3, se
-    import vulkan_pt.harness.mutations as mutations
+    from oracle.catalogues.mutation import Mutation
+    from oracle.catalogues.vpt_shaders import mutated_shader_dir
 
-    half_mis = mutations.Mutation("nee_only_keeps_mis_weight", "include/env_nee.glsl",
-                                  "if (!mis) w = 1.0;", "", "", ())
-    with mutations.mutated_shader_dir(half_mis) as d:
+    half_mis = Mutation("nee_only_keeps_mis_weight", "include/env_nee.glsl",
+                        "if (!mis) w = 1.0;", "", "", ())
+    with mutated_shader_dir(half_mis) as d:
         broken = validate_scene(SCENES / "env_rough.json", ALPHA,
                                 ValidateOptions(cache_dir=cache, technique="nee",
                                                 shader_dir=d), ctx)

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 import scenes
-from oracle.verdicts.image.mutants import mutated_scenes, run_loader_checks
-from oracle.verdicts.loader.catalogue import BY_NAME
+from oracle.catalogues.loader import BY_NAME, mutated_scenes
+from oracle.verdicts.image.mutants import run_loader_checks
 from oracle.verdicts.loader.cross_decode import cross_decode
 
 CORPUS = sorted(Path(scenes.__file__).resolve().parent.glob("*.gltf"))

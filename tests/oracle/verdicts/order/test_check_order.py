@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
+from oracle.catalogues.vpt_shaders import MUTATIONS
 from oracle.shader_checks.registry import COMPANION_IDS
 from oracle.verdicts.order.check_order import ORDER_FILE, build, catches, load_rows, main
-from vulkan_pt.harness.mutations import MUTATIONS
 
 ROOT = Path(__file__).resolve().parents[4]
 

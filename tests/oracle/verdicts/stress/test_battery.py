@@ -10,6 +10,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from oracle.catalogues.mutation import Mutation
+from oracle.catalogues.vpt_shaders import mutated_shader_dir
 from oracle.cli.main import main
 from oracle.stats.levels import LEVELS
 from oracle.verdicts.stress.battery import (
@@ -20,7 +22,6 @@ from oracle.verdicts.stress.battery import (
     run_case,
 )
 from oracle.verdicts.stress.cases import CASES, by_name
-from vulkan_pt.harness.mutations import Mutation, mutated_shader_dir
 
 GROUPS = {"material", "geometry", "environment", "scale", "accumulation", "path"}
 

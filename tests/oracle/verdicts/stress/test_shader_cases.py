@@ -10,14 +10,14 @@ from pathlib import Path
 
 import pytest
 
+from oracle.catalogues.vpt_lights import LIGHT_MUTATIONS
+from oracle.catalogues.vpt_shaders import mutated_shader_dir
 from oracle.verdicts.stress.cases import CASES
 from oracle.verdicts.stress.shader_cases import (
     SHADER_INDEPENDENT,
     run_shader_cases,
     shader_sensitive_cases,
 )
-from vulkan_pt.harness.image_mutations_lights import LIGHT_MUTATIONS
-from vulkan_pt.harness.mutations import mutated_shader_dir
 
 SHADOW_CUT = next(m for m in LIGHT_MUTATIONS if m.name == "shadow_ray_cut_at_50")
 

@@ -1,37 +1,20 @@
-"""The catalogue of deliberate shader bugs: each statistical test must reject the ones naming it.
+"""The Vulkan engine's shader-level catalogue of deliberate bugs: each statistical test of its
+compute kernels must reject the ones naming it.
 
-A mutation is an exact, unique text replacement in one file of a copy of the shader directory.
-When the shaders change so that a ``find`` text no longer occurs exactly once, applying the
-mutation raises :class:`MutationError`: the catalogue fails loudly instead of quietly testing an
-unmutated shader. ``caught_by`` names the shader checks (oracle/shader_checks/registry.py) that
-must reject it; the image-level battery adds its own entries and ids. Keep this data, not code.
+Each entry is a :class:`~oracle.catalogues.mutation.Mutation` of a copy of the shader directory
+(``file`` relative to it); ``caught_by`` names the shader checks (oracle/shader_checks/registry.py)
+that must reject it; the image-level catalogue (vpt_images) adds its own entries and ids. Keep
+this data, not code.
 """
 
 from __future__ import annotations
 
-import shutil
-import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
+from oracle.catalogues.mutation import Mutation, mutated_copy
 from vulkan_pt.shader_compiler import DEFAULT_SHADER_DIR
-
-
-class MutationError(RuntimeError):
-    pass
-
-
-@dataclass(frozen=True)
-class Mutation:
-    name: str
-    file: str  # relative to the shader directory
-    find: str  # must occur exactly once
-    replace: str
-    description: str
-    caught_by: tuple[str, ...]
-
 
 MUTATIONS: tuple[Mutation, ...] = (
     # ---- BRDF: specular lobe ---------------------------------------------------------------
@@ -209,29 +192,10 @@ def caught_by(check: str) -> list[Mutation]:
     return [m for m in MUTATIONS if check in m.caught_by]
 
 
-def apply(mutation: Mutation, shader_dir: Path) -> None:
-    """Applies ``mutation`` in place to the (copied) shader directory ``shader_dir``."""
-    path = Path(shader_dir) / mutation.file
-    text = path.read_text()
-    count = text.count(mutation.find)
-    if count != 1:
-        raise MutationError(
-            f"mutation {mutation.name!r}: {mutation.file} contains its find text {count} times "
-            f"(expected exactly once); update the catalogue to the current shader")
-    path.write_text(text.replace(mutation.find, mutation.replace))
-
-
-def copy_shader_dir(dest: Path, source: Path | None = None) -> Path:
-    src = Path(source) if source is not None else DEFAULT_SHADER_DIR
-    shutil.copytree(src, dest)
-    return dest
-
-
 @contextmanager
 def mutated_shader_dir(*mutations: Mutation, source: Path | None = None) -> Iterator[Path]:
-    """A temporary copy of the shader directory with ``mutations`` applied."""
-    with tempfile.TemporaryDirectory(prefix="vpt-mutant-") as tmp:
-        d = copy_shader_dir(Path(tmp) / "shaders", source)
-        for m in mutations:
-            apply(m, d)
+    """A temporary copy of the shader directory (``source``; None: the built-in one) with
+    ``mutations`` applied: this catalogue's entries or the image-level ones."""
+    src = Path(source) if source is not None else DEFAULT_SHADER_DIR
+    with mutated_copy(src, "shaders", *mutations, prefix="vpt-mutant-") as d:
         yield d

@@ -1,19 +1,32 @@
 """The Rosetta convention scenes: Vulkan replicates against the closed forms of
-scenes/rosetta_closed_forms.py (oracle/verdicts/loader/rosetta.py), at the set's level 1e-3 split by
-Šidák over every panel and channel; and the companions, where a biased or a wrongly composed
-input must fail the same judge."""
+oracle/verdicts/loader/closed_forms.py (oracle/verdicts/loader/rosetta.py), at the set's level
+1e-3 split by Šidák over every panel and channel; and the companions, where a biased or a wrongly
+composed input must fail the same judge. The closed forms label the panels of the scenes'
+layout (scenes/rosetta_parameters.py), one a cell, in its order."""
 
 from __future__ import annotations
 
-from pathlib import Path
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from oracle.verdicts.loader import closed_forms as cf
 from oracle.verdicts.loader import rosetta
-from scenes import rosetta_closed_forms as cf
+from scenes.rosetta_parameters import LAYOUT
+from tests.helpers.paths import SCENES
 
-SCENES = Path(__file__).resolve().parents[2] / "scenes"
+
+@pytest.mark.parametrize("name", list(LAYOUT))
+def test_the_closed_forms_follow_the_layout(name):
+    """One panel a cell, in the layout's order (the region labels are that order), and each
+    panel's region is its cell."""
+    panels = cf.PANELS[name]()
+    assert [p.cell for p in panels] == list(LAYOUT[name])
+    _, judged, region = cf.expected(name)
+    for k, p in enumerate(panels):
+        x0, y0, x1, y1 = (int(v) for v in p.cell.cell_rect())
+        assert (region[y0:y1, x0:x1] == k).all() and judged[y0:y1, x0:x1].any(), p.name
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +78,7 @@ def test_the_listings_rotation_fails_the_exact_check():
         if p.name in ("rotation", "example", "all"):
             flipped = p.texture_map.copy()
             flipped[0, 1], flipped[1, 0] = -flipped[0, 1], -flipped[1, 0]
-            bad = cf.Panel(p.name, p.convention, p.column, p.row, texture_map=flipped)
+            bad = replace(p, texture_map=flipped)
             out, ok = np.zeros_like(exp), np.zeros(judged.shape, bool)
             cf._textured(bad, out, ok)
             wrong[ok] = out[ok]

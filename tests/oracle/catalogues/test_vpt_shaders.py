@@ -1,14 +1,16 @@
-"""The catalogue itself: every mutation applies to the current shaders (its find text occurs
-exactly once), still compiles into every kernel, changes the SPIR-V of some kernel, and names
-only checks that exist; every check with a companion is named by at least one mutation."""
+"""The shader-level catalogue (oracle/catalogues/vpt_shaders.py): every mutation applies to the
+current shaders (its find text occurs exactly once), still compiles into every kernel, changes
+the SPIR-V of some kernel, and names only checks that exist; every check with a companion is
+named by at least one mutation."""
 
 from __future__ import annotations
 
 import pytest
 
+from oracle.catalogues.mutation import MutationError, apply
+from oracle.catalogues.vpt_shaders import MUTATIONS, mutated_shader_dir
 from oracle.shader_checks.registry import COMPANION_IDS
 from vulkan_pt.harness.kernels import compile_kernel
-from vulkan_pt.harness.mutations import MUTATIONS, MutationError, apply, mutated_shader_dir
 
 KERNELS = ("brdf", "env", "random", "mis", "shading_mis")
 

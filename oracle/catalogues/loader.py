@@ -1,7 +1,7 @@
 """The catalogue of deliberate loader defects: each is an exact, unique text replacement in one
 file of a copy of the ``scenes`` package (paths relative to it), and names the loader checks
 (oracle/verdicts/loader/checks.py) that must reject it, cheapest first. A find text that no
-longer occurs exactly once fails loudly (vulkan_pt.harness.mutations.apply). Keep this data.
+longer occurs exactly once fails loudly (oracle.catalogues.mutation.apply). Keep this data.
 
 Both renderers read every scene through this loader, so none of these can show up as a
 disagreement between them: `vpt validate` passes them by design. The checks named here compare
@@ -10,7 +10,12 @@ the loader with answers neither renderer computes (closed forms, the specificati
 
 from __future__ import annotations
 
-from vulkan_pt.harness.mutations import Mutation
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from oracle.catalogues.mutation import Mutation, mutated_copy
 
 _TT = "gltf/materials.py"
 
@@ -170,3 +175,15 @@ BY_NAME = {m.name: m for m in LOADER_MUTATIONS}
 # every test of the time (texture transform T S R, node TRS T S R): CI runs these.
 REPRESENTATIVE = ("texture_transform_tsr", "node_trs_as_tsr", "mask_default_cutoff_quarter",
                   "u8_normalized_by_256", "yfov_as_degrees", "texcoord_override_ignored")
+
+
+@contextmanager
+def mutated_scenes(*mutations: Mutation) -> Iterator[Path]:
+    """A temporary folder holding a copy of the ``scenes`` package with ``mutations`` applied
+    (yields the folder, the parent of the copy: what the loader runner puts first)."""
+    import scenes
+
+    source = Path(scenes.__file__).resolve().parent
+    with mutated_copy(source, "scenes", *mutations, prefix="vpt-loader-mutant-",
+                      ignore=shutil.ignore_patterns("__pycache__")) as copy:
+        yield copy.parent

@@ -1,7 +1,7 @@
-"""The loader defect catalogue (oracle/verdicts/loader/catalogue.py): every entry applies to the
-current loader exactly once and names existing checks; the clean loader passes every check; a
-representative part (marker `catalogue`, run by CI) is caught in a subprocess that imports the
-mutated copy. `vpt mutants --level loader` runs all of it (figures in docs/gltf-features.md)."""
+"""The loader defect catalogue (oracle/catalogues/loader.py): every entry applies to the current
+loader exactly once and names existing checks; a representative part (marker `catalogue`, run by
+CI) is caught in a subprocess that imports the mutated copy. `vpt mutants --level loader` runs
+all of it (figures in docs/gltf-features.md)."""
 
 from __future__ import annotations
 
@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 
 import scenes
-from oracle.verdicts.image.mutants import mutated_scenes, run_loader_checks, run_loader_mutant
-from oracle.verdicts.loader.catalogue import BY_NAME, LOADER_MUTATIONS, REPRESENTATIVE
-from oracle.verdicts.loader.checks import CHECKS, run_check
-from vulkan_pt.harness.mutations import MutationError, apply
+from oracle.catalogues.loader import BY_NAME, LOADER_MUTATIONS, REPRESENTATIVE, mutated_scenes
+from oracle.catalogues.mutation import MutationError, apply
+from oracle.verdicts.image.mutants import run_loader_mutant
+from oracle.verdicts.loader.checks import CHECKS
 
 SCENES = Path(scenes.__file__).resolve().parent
 # The kinds of shared-loader defect the catalogue must hold (node TRS order, texture-transform
@@ -41,24 +41,6 @@ def test_entry_applies_exactly_once(mutation):
             apply(mutation, parent / "scenes")  # already applied: the find text is gone
         changed = (parent / "scenes" / mutation.file).read_text()
     assert changed != (SCENES / mutation.file).read_text()
-
-
-@pytest.mark.parametrize("name", [c for c in CHECKS if not c.startswith("rosetta:")])
-def test_the_clean_loader_passes_each_loader_check(name):
-    outcome = run_check(name)
-    assert outcome.passed, outcome.note
-
-
-def test_the_runner_imports_the_copy_not_the_installed_package():
-    """A copy whose loader refuses everything must fail a check: were the installed package
-    imported instead, it would pass."""
-    with mutated_scenes() as parent:
-        loader = parent / "scenes" / "gltf" / "loader.py"
-        text = loader.read_text().replace('    path = Path(path)\n',
-                                          '    raise InputError(path, "planted")\n', 1)
-        loader.write_text(text)
-        outcome = run_loader_checks(parent, ["camera_yfov"])["camera_yfov"]
-    assert not outcome["passed"] and "planted" in outcome["note"]
 
 
 @pytest.mark.catalogue

@@ -2,15 +2,16 @@
 that no compute kernel runs (the bounce loop, roulette, accumulation, pixel filter, vertex
 interpolation, normal and texture handling, alpha, lights, miss shaders).
 
-Each entry is a unique text replacement, as in :mod:`vulkan_pt.harness.mutations`; its
-``caught_by`` names the corpus scenes on which `vpt validate` must reject it, as
-``validate:<scene>``, in the order tried (the cheapest that shows it first). Keep this data.
+Each entry is a :class:`~oracle.catalogues.mutation.Mutation` of a copy of the Vulkan engine's
+shader directory, as in :mod:`oracle.catalogues.vpt_shaders`; its ``caught_by`` names the corpus
+scenes on which `vpt validate` must reject it, as ``validate:<scene>``, in the order tried (the
+cheapest that shows it first). Keep this data.
 """
 
 from __future__ import annotations
 
-from vulkan_pt.harness.image_mutations_lights import LIGHT_MUTATIONS
-from vulkan_pt.harness.mutations import Mutation
+from oracle.catalogues.mutation import Mutation
+from oracle.catalogues.vpt_lights import LIGHT_MUTATIONS
 
 RGEN = "reference_view.rgen"
 CHIT = "closesthit.rchit"
@@ -196,3 +197,13 @@ IMAGE_MUTATIONS: tuple[Mutation, ...] = (
        "alpha"),
     *LIGHT_MUTATIONS,  # the light loop's and the shadow ray's length (their own module)
 )
+
+BY_NAME = {m.name: m for m in IMAGE_MUTATIONS}
+# One entry per shader file this catalogue touches, each with its cheapest scene: CI runs these.
+REPRESENTATIVE = ("pixel_jitter_centred", "barycentrics_rotated", "uv_of_first_vertex",
+                  "anyhit_fixed_coin", "normal_scale_on_z", "camera_rays_mis_weighted",
+                  "miss_without_mis", "shadow_miss_blocks", "directional_no_cosine",
+                  "env_rotation_inverted", "direction_valid_shading_only",
+                  "env_radiance_channels_swapped", "scale_from_rotation",
+                  "same_dimensions_every_vertex", "basis_not_orthonormal",
+                  "mask_and_blend_swapped")

@@ -1,12 +1,12 @@
 """Two image-level defects in what the pass loops over, written from outside the catalogue's
 first draft and passing the whole verdict until scenes reached them: the light loop reading the
 first light's direction for every light, and shadow rays stopped at 50 units. Entries as in
-:mod:`vulkan_pt.harness.image_mutations` (merged into its IMAGE_MUTATIONS), ``caught_by`` the
+:mod:`oracle.catalogues.vpt_images` (merged into its IMAGE_MUTATIONS), ``caught_by`` the
 corpus scenes `vpt validate` must reject them on."""
 
 from __future__ import annotations
 
-from vulkan_pt.harness.mutations import Mutation
+from oracle.catalogues.mutation import Mutation
 
 LIGHT_MUTATIONS: tuple[Mutation, ...] = (
     Mutation(
