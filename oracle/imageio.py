@@ -1,9 +1,7 @@
-"""Image files: float32 OpenEXR with provenance attributes, PNG previews, git revision."""
+"""Image files: float32 OpenEXR with provenance attributes, PNG previews."""
 
 from __future__ import annotations
 
-import os
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -71,25 +69,3 @@ def write_png_preview(path: Path, rgb: np.ndarray, exposure: float = 1.0) -> Non
     """Tonemapped 8-bit sRGB PNG, written atomically."""
     with atomic_output(Path(path)) as tmp:
         Image.fromarray(tonemap_to_srgb8(rgb, exposure)).save(tmp, format="PNG")
-
-
-def git_revision(repo_dir: Path) -> str:
-    """Short commit hash, with "-dirty" if tracked files differ from it; "unknown" outside git."""
-    env = {**os.environ, "GIT_OPTIONAL_LOCKS": "0"}  # never touch the index (read-only query)
-
-    def git(*args: str) -> str:
-        return subprocess.run(
-            ["git", "-C", str(repo_dir), *args],
-            capture_output=True,
-            text=True,
-            check=True,
-            timeout=10,
-            env=env,
-        ).stdout.strip()
-
-    try:
-        revision = git("rev-parse", "--short", "HEAD")
-        dirty = git("status", "--porcelain", "--untracked-files=no")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return f"{revision}-dirty" if dirty else revision

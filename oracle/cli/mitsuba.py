@@ -10,6 +10,7 @@ from pathlib import Path
 from oracle.cli.common import add_scene_options, require, resolve, write_json
 from oracle.cli.limits import MAX_REPLICATES, MIN_REPLICATES, check_int, check_replicates
 from oracle.cli.output_paths import check_output_file, check_output_folder
+from oracle.executor.provenance import exr_attributes
 from oracle.imageio import write_exr
 from scenes.settings import DEFAULT_SPP
 
@@ -96,18 +97,18 @@ def run_reference(args: argparse.Namespace) -> int:
 
 
 def _write_exr(path: Path, result, scene) -> None:
-    header = {
-        "vpt_kind": "mitsuba-reference",
-        "vpt_scene": str(scene.source) if scene.source else "",
-        "vpt_variant": result.info["variant"],
-        "vpt_mitsuba_version": result.info["mitsuba_version"],
-        "vpt_spp_per_replicate": str(result.spp),
-        "vpt_replicates": str(result.replicates),
-        "vpt_seeds": ",".join(str(s) for s in result.seeds),
-        "vpt_settings": json.dumps(result.info["settings"], sort_keys=True),
-        "vpt_cache_key": result.info["cache_key"],
-        "vpt_nonfinite_pixels": ",".join(str(n) for n in result.nonfinite_pixels),
-    }
+    header = exr_attributes(
+        kind="mitsuba-reference",
+        scene=str(scene.source) if scene.source else "",
+        variant=result.info["variant"],
+        mitsuba_version=result.info["mitsuba_version"],
+        spp_per_replicate=str(result.spp),
+        replicates=str(result.replicates),
+        seeds=",".join(str(s) for s in result.seeds),
+        settings=json.dumps(result.info["settings"], sort_keys=True),
+        cache_key=result.info["cache_key"],
+        nonfinite_pixels=",".join(str(n) for n in result.nonfinite_pixels),
+    )
     write_exr(
         Path(path),
         result.mean,

@@ -17,8 +17,6 @@ from oracle.cli.render_output import provenance, write_denoised, write_render
 from scenes.settings import DEFAULT_SPP, MAX_SPP, RenderSettings, check_int
 from vulkan_pt.renderer import SAMPLERS, PassOptions, Renderer
 
-REPO = Path(__file__).resolve().parents[2]
-
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -104,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     stats = renderer.render(settings.spp, progress=not args.no_progress,
                             on_batch=denoiser.on_batch if denoiser else None)
 
-    header = provenance(args.scene, settings, options, renderer, REPO)
+    header = provenance(args.scene, settings, options, renderer)
     image = write_render(out, renderer, header)
     denoised_path = write_denoised(out, denoiser.final(), header) if denoiser else None
 

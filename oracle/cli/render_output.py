@@ -9,24 +9,25 @@ from pathlib import Path
 
 import numpy as np
 
-from oracle.imageio import git_revision, write_exr, write_png_preview
+from oracle.executor.provenance import exr_attributes
+from oracle.imageio import write_exr, write_png_preview
 from scenes.settings import RenderSettings
 from vulkan_pt.renderer import PassOptions, Renderer
 
 
-def provenance(scene: Path, settings: RenderSettings, options: PassOptions, renderer: Renderer,
-               repo: Path) -> dict[str, str]:
+def provenance(scene: Path, settings: RenderSettings, options: PassOptions,
+               renderer: Renderer) -> dict[str, str]:
     """The EXR attributes that make an image reproducible: scene, settings, pass options, seed,
-    samples, the source revision of ``repo`` and the device."""
-    return {
-        "vpt_scene": str(scene),
-        "vpt_settings": json.dumps(settings.to_json(), sort_keys=True),
-        "vpt_options": json.dumps({"max_clamp": options.max_clamp, "sampler": options.sampler}),
-        "vpt_seed": str(settings.seed),
-        "vpt_spp": str(renderer.sample_count),
-        "vpt_git_revision": git_revision(repo),
-        "vpt_device": renderer.context.device_name,
-    }
+    samples and the device, with the source revision and project version every output records
+    (oracle/executor/provenance.py)."""
+    return exr_attributes(
+        scene=str(scene),
+        settings=json.dumps(settings.to_json(), sort_keys=True),
+        options=json.dumps({"max_clamp": options.max_clamp, "sampler": options.sampler}),
+        seed=str(settings.seed),
+        spp=str(renderer.sample_count),
+        device=renderer.context.device_name,
+    )
 
 
 def write_render(out: Path, renderer: Renderer, header: dict[str, str]) -> np.ndarray:

@@ -146,8 +146,9 @@ def _timed(argv: list[str]) -> tuple[int, dict[str, float]]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from oracle.executor.provenance import record, vulkan_device
     from oracle.report.build import build_report
-    from oracle.report.provenance import collect
+    from vulkan_pt.renderer import open_context
 
     steps = [s.strip() for s in args.steps.split(",") if s.strip()]
     if args.with_mutants and "mutants" not in steps:
@@ -187,14 +188,16 @@ def run(args: argparse.Namespace) -> int:
         write_json(args.output / STAMP, {**stamps, TIMINGS: timings})
 
     # The seconds of the steps this run made, and of earlier runs for the files it kept.
-    write_json(args.output / files.PROVENANCE, collect(args.device, {
+    settings = {
         "scenes": [str(s) for s in scenes], "shader_dir": str(args.shader_dir or "built-in"),
         "quick": args.quick, "size": size(args.quick).to_json(),
         "commands": {s: " ".join(commands[s]) for s in steps},
         "exit_codes": codes, "step_seconds": {s: timings[s] for s in steps if s in timings},
         "validate_master_seed": 1,
         "converge_seeds": "see converge/converge.json scenes[].settings.seeds",
-    }))
+    }
+    write_json(args.output / files.PROVENANCE,
+               record(vulkan=vulkan_device(open_context(args.device)), settings=settings))
     pages = build_report(args.output)
     print(f"vpt report: {len(pages)} page(s); open {pages[0].resolve()}")
     return 0

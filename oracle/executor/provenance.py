@@ -1,17 +1,34 @@
-"""What a replicate was rendered with: the project's sources, the Vulkan driver (Mesa's version on
-lavapipe) and Mitsuba's version and variant. A worker whose provenance differs from what the
-coordinator asked for refuses the job with one line, so a verdict never mixes builds."""
+"""Provenance, written in one place: what a result was made with.
+
+Of a replicate: the project's sources, the Vulkan driver (Mesa's version on lavapipe) and
+Mitsuba's version and variant. A worker whose provenance differs from what the coordinator asked
+for refuses the job with one line, so a verdict never mixes builds.
+
+Of an output a user keeps (the report's provenance.json, `vpt stress --json`, the EXR attributes
+of `vpt render` and `vpt mitsuba`): the source revision and the project's version and digest,
+when it was made, Python, the platform and the libraries' versions, then what the caller names
+(its settings, seeds, device).
+"""
 
 from __future__ import annotations
 
+import datetime
 import hashlib
+import os
+import platform
+import subprocess
+import sys
 from dataclasses import dataclass, fields
 from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
+from typing import Any
 
-PROJECT_PACKAGES = ("scenes", "engines", "vulkan_pt", "reference", "oracle", "vpt_common")
-SOURCE_SUFFIXES = {".py", ".glsl", ".h", ".cpp", ".comp", ".rgen", ".rchit", ".rahit", ".rmiss"}
+from vpt_common.packages import PROJECT_PACKAGES, SOURCE_SUFFIXES
+
+REPO = Path(__file__).resolve().parents[2]  # the checkout (an installed wheel has no git)
+# The third-party libraries whose versions an output records.
+LIBRARIES = ("mitsuba", "drjit", "pyoidn", "flip-evaluator", "numpy", "scipy")
 
 
 class ProvenanceMismatchError(RuntimeError):
@@ -81,3 +98,65 @@ def check(expected: Provenance, actual: Provenance, worker: str) -> None:
     bad = expected.mismatches(actual)
     if bad:
         raise ProvenanceMismatchError(f"worker {worker} refuses the job: " + "; ".join(bad))
+
+
+# ---- what a kept output was made with ---------------------------------------------------------
+
+
+def git_revision(repo: Path = REPO) -> str:
+    """Short commit hash, with "-dirty" if tracked files differ from it; "unknown" outside git."""
+    env = {**os.environ, "GIT_OPTIONAL_LOCKS": "0"}  # never touch the index (read-only query)
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", "-C", str(repo), *args],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+            env=env,
+        ).stdout.strip()
+
+    try:
+        revision = git("rev-parse", "--short", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return f"{revision}-dirty" if dirty else revision
+
+
+def library_versions(names: tuple[str, ...] = LIBRARIES) -> dict[str, str]:
+    def version(name: str) -> str:
+        try:
+            return metadata.version(name)
+        except metadata.PackageNotFoundError:
+            return "not installed"
+
+    return {name: version(name) for name in names}
+
+
+def vulkan_device(context: Any) -> dict[str, Any]:
+    """The Vulkan device a context renders on, as an output records it."""
+    return {"device": context.device_name, "driver": context.driver_name,
+            "is_cpu": bool(context.is_cpu)}
+
+
+def record(**named: Any) -> dict[str, Any]:
+    """What a kept output was made with, as JSON: the source revision, the project's version and
+    digest, when, Python, the platform and the libraries' versions, then ``named``."""
+    return {
+        "git_revision": git_revision(),
+        "project": project_version(),
+        "created_utc": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M:%S"),
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "versions": library_versions(),
+        **named,
+    }
+
+
+def exr_attributes(**named: str) -> dict[str, str]:
+    """What an image was made with, as EXR string attributes: ``vpt_<name>`` for each of
+    ``named``, the source revision and the project's version and digest."""
+    return {**{f"vpt_{k}": v for k, v in named.items()},
+            "vpt_git_revision": git_revision(), "vpt_project": project_version()}

@@ -1,8 +1,7 @@
-"""EXR output with provenance attributes, PNG previews and the git revision string."""
+"""EXR output with provenance attributes and PNG previews."""
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +9,6 @@ import pytest
 from PIL import Image
 
 from oracle.imageio import (
-    git_revision,
     read_exr,
     read_exr_channels,
     tonemap_to_srgb8,
@@ -88,9 +86,3 @@ def test_png_preview(tmp_path: Path) -> None:
         pixels = np.asarray(img)
     assert pixels[0, 0].tolist() == [255, 0, 255]
     assert pixels[1, 1, 0] > 0 and pixels[2, 2].tolist() == [0, 0, 0]
-
-
-def test_git_revision(tmp_path: Path) -> None:
-    assert git_revision(tmp_path) == "unknown"
-    here = git_revision(Path(__file__).parent)
-    assert here == "unknown" or re.fullmatch(r"[0-9a-f]{4,40}(-dirty)?", here)

@@ -11,6 +11,7 @@ import sys
 import pytest
 
 from tests.helpers.paths import REPO, SCRIPTS
+from vpt_common.packages import PROJECT_PACKAGES
 
 _spec = importlib.util.spec_from_file_location("concept_map", SCRIPTS / "concept_map.py")
 concept_map = importlib.util.module_from_spec(_spec)
@@ -52,8 +53,7 @@ def test_the_staleness_check_can_fail(tmp_path):
 
 # Paths the docs name in backquotes, under the repository's own top-level folders.
 # `shared/` is the workplace's folder beside the checkout: naming it points outside the repo.
-_TOP = ("scenes", "vulkan_pt", "reference", "oracle", "vpt_common", "tests", "scripts", "docs",
-        "shared")
+_TOP = (*PROJECT_PACKAGES, "tests", "scripts", "docs", "shared")
 _PATH = re.compile(r"`((?:" + "|".join(_TOP) + r")/[A-Za-z0-9_./-]*)`")
 DOCS = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md")), REPO / "scenes/README.md",
         REPO / "reference/README.md"]

@@ -246,6 +246,7 @@ def converge_scene(path: Path, config: ConvergeConfig, out_dir: Path, context: A
                    progress: Callable[[str], None] | None = None) -> SceneConvergence:
     """Render one scene's convergence data; equal-time images and the reference go to
     ``out_dir`` as EXR (linear radiance)."""
+    from oracle.executor.provenance import exr_attributes
     from oracle.imageio import write_exr
 
     say = progress or (lambda _m: None)
@@ -257,7 +258,7 @@ def converge_scene(path: Path, config: ConvergeConfig, out_dir: Path, context: A
     def save(tag: str, image: np.ndarray, **header: str) -> str:
         file = f"{name}_{tag}.exr"
         write_exr(out_dir / file, np.asarray(image, dtype=np.float32),
-                  header={"vpt_kind": f"converge-{tag}", "vpt_scene": name, **header})
+                  header=exr_attributes(kind=f"converge-{tag}", scene=name, **header))
         files.append(file)
         return file
 
@@ -266,7 +267,7 @@ def converge_scene(path: Path, config: ConvergeConfig, out_dir: Path, context: A
     ref_var = ref.variance_of_mean
     ref_weights = 1.0 / (ref.mean * ref.mean + REL_EPS)
     ref_noise = {"relmse": float((ref_var * ref_weights).mean()), "mse": float(ref_var.mean())}
-    ref_file = save("reference", ref.mean, vpt_spp=str(config.reference_spp * ref.replicates))
+    ref_file = save("reference", ref.mean, spp=str(config.reference_spp * ref.replicates))
     albedo, normal = sides.features(config.levels[-1])
     sides.mitsuba_one_time()
     t0 = time.perf_counter()

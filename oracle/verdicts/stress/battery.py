@@ -31,6 +31,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from engines.replicates import InvalidSamples, ReplicateResult
+from oracle.executor.provenance import record
 from oracle.stats.checks import CheckResult
 from oracle.stats.corrections import sidak
 from oracle.stats.levels import LEVELS
@@ -279,12 +280,5 @@ def _vulkan_only_replicates(path: Path, context: Any,
 
 
 def provenance() -> dict[str, Any]:
-    import subprocess
-
-    root = Path(__file__).resolve().parents[3]
-    try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
-                             text=True, check=False).stdout.strip()
-    except OSError:
-        rev = ""
-    return {"git_revision": rev, "master_seed": ValidateOptions().master_seed}
+    """What a battery run was made with (oracle/executor/provenance.py) and its master seed."""
+    return record(master_seed=ValidateOptions().master_seed)

@@ -31,9 +31,9 @@ import pytest
 from oracle.catalogues.mutation import apply
 from oracle.catalogues.vpt_shaders import BY_NAME
 from oracle.verdicts.shader_battery import run_battery
+from vpt_common.packages import PROJECT_PACKAGES
 
 REPO = Path(__file__).resolve().parents[3]
-PACKAGES = ("oracle", "reference", "scenes", "vulkan_pt")
 SCENE = "instances.json"  # 48 x 48, 32 spp: one of the corpus's cheapest
 BUDGET = "0.2"  # Vulkan seconds: enough for a verdict, little CI time
 CHECKS = "sampler"  # the battery's cheapest group (~10 s)
@@ -86,9 +86,9 @@ def installed(tmp_path_factory) -> Installed:
 def test_the_wheel_ships_the_data_and_no_sources(installed):
     names = set(zipfile.ZipFile(installed.wheel).namelist())
     tops = {n.split("/")[0] for n in names}
-    packages = {p.name for p in REPO.iterdir() if (p / "__init__.py").is_file()} - {"tests"}
+    packages = set(PROJECT_PACKAGES)
     assert packages <= tops, f"package folders missing from the wheel: {packages - tops}"
-    tracked = subprocess.run(["git", "ls-files", *PACKAGES], cwd=REPO, capture_output=True,
+    tracked = subprocess.run(["git", "ls-files", *PROJECT_PACKAGES], cwd=REPO, capture_output=True,
                              text=True).stdout.split()
     if not tracked:
         pytest.skip("not a git checkout: cannot list the tracked data files")
