@@ -642,9 +642,7 @@ def _convention_scene(name: str, b: GltfBuilder, what: str) -> SceneSpec:
         description=f"{what} Camera at the origin looking along -Z, yfov 90 deg, aspect 1.5; "
                     "six panels in a 3 x 2 grid of 32-pixel cells, lit by nothing but their "
                     "own emission; each pixel's value is known in closed form "
-                    # the manifests' text, kept byte for byte: the answers now live in
-                    # oracle/verdicts/loader/closed_forms.py
-                    "(scenes/rosetta_closed_forms.py).")
+                    "(oracle/verdicts/loader/closed_forms.py).")
 
 
 def _emitter(b: GltfBuilder, name: str, emission: Sequence[float], **extra: object) -> int:

@@ -1,6 +1,6 @@
 """Seconds from `vpt validate --shader-dir DIR --fail-fast` to exit 1, per defect of the
-catalogue (image-level entries, vulkan_pt/harness/image_mutations.py, and shader-level ones,
-vulkan_pt/harness/mutations.py): each entry applied to a copy of the shaders and the command
+catalogue (image-level entries, oracle/catalogues/vpt_images.py, and shader-level ones,
+oracle/catalogues/vpt_shaders.py): each entry applied to a copy of the shaders and the command
 run as a user runs it, in a process of its own (imports, device, shader compilation and
 pipeline creation included), with the Mitsuba references of the default cache (warm it with one
 `vpt validate` first). By default every run starts as a user's new shader directory does: no
@@ -29,9 +29,10 @@ from typing import Any
 
 from tqdm import tqdm
 
+from oracle.catalogues.mutation import Mutation
+from oracle.catalogues.vpt_images import IMAGE_MUTATIONS
+from oracle.catalogues.vpt_shaders import MUTATIONS, mutated_shader_dir
 from vpt_common.cache import cache_root
-from vulkan_pt.harness.image_mutations import IMAGE_MUTATIONS
-from vulkan_pt.harness.mutations import MUTATIONS, Mutation, mutated_shader_dir
 
 TARGET_MEDIAN_SECONDS = 15.0
 

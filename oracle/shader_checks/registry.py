@@ -1,6 +1,6 @@
 """The shader battery as a registry: every named check of a shader directory, and for each the
 cheapest run that can reject a mutant of it (its companion). The names are the ids the mutation
-catalogue's ``caught_by`` uses (vulkan_pt/harness/mutations.py), plus a few checks no catalogue
+catalogue's ``caught_by`` uses (oracle/catalogues/vpt_shaders.py), plus a few checks no catalogue
 entry targets (strict variants, host-side alias-table checks, the large map).
 
 A check is ``run(session) -> CheckResult`` (oracle/shader_checks/session.py computes what

@@ -40,11 +40,13 @@ def env_level() -> float:
 
 class ShaderSession:
     def __init__(self, ctx: Any, shader_dir: Path | None, dump_dir: Path | None = None,
-                 env_samples: int = ENV_SAMPLES) -> None:
+                 env_samples: int = ENV_SAMPLES, cache: Path | None = None) -> None:
         """``shader_dir`` None: the built-in shaders. ``dump_dir``: where failing chi-square
-        points write their tables (None: nowhere)."""
+        points write their tables (None: nowhere). ``cache``: the cache root the kernels stage
+        and compile under (None: the user's; the catalogue's mutants pass a scratch folder)."""
         self.ctx = ctx
         self.shader_dir = shader_dir
+        self.cache = cache
         self.env_samples = env_samples
         self.grid_config = GridConfig(n_tests=len(full_grid()), dump_dir=dump_dir)
         self._env: dict[str, dict[str, CheckResult]] = {}
@@ -54,7 +56,7 @@ class ShaderSession:
     # ---- BRDF -------------------------------------------------------------------------------
     @cached_property
     def brdf(self) -> BrdfKernels:
-        return BrdfKernels(self.ctx, self.shader_dir)
+        return BrdfKernels(self.ctx, self.shader_dir, cache=self.cache)
 
     def point(self, p: GridPoint) -> PointResult:
         """One grid point at the whole grid's Šidák level, run once per session: a check that
@@ -86,11 +88,12 @@ class ShaderSession:
     # ---- sampler and MIS -------------------------------------------------------------------
     @cached_property
     def random(self) -> RandomKernels:
-        return RandomKernels(self.ctx, self.shader_dir)
+        return RandomKernels(self.ctx, self.shader_dir, cache=self.cache)
 
     @cached_property
     def power_heuristic(self) -> CheckResult:
-        return mis_checks.power_heuristic_sum(MisKernels(self.ctx, self.shader_dir))
+        return mis_checks.power_heuristic_sum(MisKernels(self.ctx, self.shader_dir,
+                                                        cache=self.cache))
 
     @cached_property
     def mis_table(self) -> EnvTable:
@@ -100,7 +103,7 @@ class ShaderSession:
     def shading(self) -> dict[str, np.ndarray]:
         """The closest-hit's NEE, continuation and miss code at 200k random shading points."""
         return mis_checks.run_shading(ShadingMisKernels(self.ctx, self.mis_table,
-                                                        self.shader_dir))
+                                                        self.shader_dir, cache=self.cache))
 
     @cached_property
     def well_conditioned(self) -> np.ndarray:
@@ -116,7 +119,7 @@ class ShaderSession:
             pixels, rotation, scale, sub = env_checks.sampling_maps()[name]
             table = EnvTable.from_pixels(pixels, rotation, scale)
             weights = env_checks.texel_weights(pixels)
-            kernels = EnvKernels(self.ctx, table, self.shader_dir)
+            kernels = EnvKernels(self.ctx, table, self.shader_dir, cache=self.cache)
             drawn = env_checks.draw(kernels, self.env_samples, 1)
             level = env_level()
             direction = env_checks.direction_chi2(kernels, drawn, level, sub=sub)
@@ -143,7 +146,7 @@ class ShaderSession:
     def huge_map_chi2(self) -> CheckResult:
         """4M GLSL samples of the 33.5M-texel table, chi-square over 64 x 128-texel blocks."""
         table, weights, _ = self.huge_map
-        samples = env_checks.draw(EnvKernels(self.ctx, table, self.shader_dir),
+        samples = env_checks.draw(EnvKernels(self.ctx, table, self.shader_dir, cache=self.cache),
                                   HUGE_MAP_SAMPLES, 2)
         return env_checks.texel_chi2(samples, table, weights, LEVELS["env"].alpha,
                                      block=HUGE_MAP_BLOCK)

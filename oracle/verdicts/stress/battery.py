@@ -1,6 +1,6 @@
-"""`vpt stress`'s engine: the stiff-and-extreme battery (docs/stress.md). Each case is a procedural
-scene (oracle/verdicts/stress/scenes.py) written with a manifest into a work folder and judged by
-one or more of
+"""`vpt stress`'s verdict code: the stiff-and-extreme battery (docs/stress.md). Each case is a
+procedural scene (oracle/verdicts/stress/scenes.py) written with a manifest into a work folder and
+judged by one or more of
 
 - **agreement**: `validate_scene` against Mitsuba (the `vpt validate` statistics), at the case's
   Šidák share of the battery's level;
