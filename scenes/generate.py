@@ -17,7 +17,7 @@ if __package__ in (None, ""):  # run as a script: make `scenes` importable from 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from scenes.corpus import SCENES, SceneSpec
-from scenes.procedural import write_exr
+from scenes.procedural import write_env_map
 
 
 def manifest(spec: SceneSpec) -> dict[str, Any]:
@@ -42,7 +42,7 @@ def write_scene(spec: SceneSpec, out: Path) -> list[Path]:
     paths = spec.gltf.write(out, spec.name)
     if spec.env is not None:
         paths.append(out / f"{spec.name}_env.exr")
-        write_exr(paths[-1], spec.env)
+        write_env_map(paths[-1], spec.env)
     paths.append(out / f"{spec.name}.json")
     paths[-1].write_text(json.dumps(manifest(spec), indent=2) + "\n")
     return paths

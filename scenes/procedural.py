@@ -232,8 +232,10 @@ def env_sky(width: int, height: int, sun_uv: tuple[float, float] = (0.6, 0.3),
     return env.astype(np.float32)
 
 
-def write_exr(path: Path, rgb: np.ndarray) -> None:
-    """Float32 RGB scanline EXR, ZIP compressed (what Mitsuba's ``envmap`` reads)."""
+def write_env_map(path: Path, rgb: np.ndarray) -> None:
+    """A corpus environment map: float32 RGB scanline EXR, ZIP compressed, one interleaved
+    ``RGB`` channel (what Mitsuba's ``envmap`` reads). Not vpt_common.exr.write_exr, whose
+    separate R, G, B channels would change every corpus map's bytes."""
     arr = np.ascontiguousarray(rgb, dtype=np.float32)
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
     OpenEXR.File(header, {"RGB": arr}).write(str(path))

@@ -13,9 +13,10 @@ from pathlib import Path
 import pytest
 
 from tests.helpers.paths import REPO
+from vpt_common.packages import PROJECT_PACKAGES
 
 ROOT = REPO
-PACKAGES = ("vpt_common", "scenes", "engines", "vulkan_pt", "reference", "oracle")
+PACKAGES = PROJECT_PACKAGES
 LEAF = "vpt_common"
 
 
@@ -208,6 +209,8 @@ def _definitions() -> dict[str, list[str]]:
     ["sidak", "sidak_z", "holm", "replicate_seed", "replicate_moments", "ReplicateResult",
      "InputError", "RenderSettings", "atomic_file", "atomic_output", "temporary_name",
      "read_channels", "direction_to_uv", "direction_from_angles", "CheckResult", "InvalidSamples",
+     "benjamini_hochberg", "Mutation", "write_exr", "make_engine", "EngineConfig",
+     "ReplicateRange", "request_seeds", "files_digest",
      "resolve_settings", "StressCheck", "export_dict", "export_xml"],
 )
 def test_each_concept_is_defined_once(name):
