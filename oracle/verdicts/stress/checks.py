@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.stats import norm
+from scipy.stats import t as student_t
 
 from engines.replicates import InvalidSamples
 from oracle.stats.checks import CheckResult
@@ -167,14 +167,29 @@ def long_accumulation(frames: int) -> StressCheck:
     return check
 
 
+def long_run_p_value(long_mean: float, replicate_means: np.ndarray, replicate_spp: int,
+                     frames: int) -> float:
+    """Two-sided p of one long run's mean against k short replicates' means: the long run's
+    variance is the replicates' per-replicate variance scaled by spp (replicate_spp / frames),
+    so both sides share one variance estimate on k - 1 degrees of freedom (Student's t)."""
+    k = len(replicate_means)
+    s2 = float(np.var(replicate_means, ddof=1))
+    se = math.sqrt(s2 * replicate_spp / frames + s2 / k)
+    t = (long_mean - float(np.mean(replicate_means))) / se if se > 0 else 0.0
+    return float(2 * student_t.sf(abs(t), df=k - 1))
+
+
 def _long_accumulation(case: StressCase, work: Path, alpha: float, context: Any,
                        frames: int, shader_dir: Path | None = None) -> CheckResult:
     """One 8x8 render of ``frames`` samples per pixel (float32 running mean, frame seed started
     at 2^32 - frames / 2 so it wraps) against 16 independent 256-spp replicates. The corner
     pixels see the constant env directly, every sample exactly 1: their running mean must stay
-    1 to float precision. The image mean is tested with z = (A - B) / sqrt(var_A + var_B),
-    var_A = the replicates' per-replicate variance x 256 / frames: variance falls at least as
-    1 / spp for randomised QMC, so var_A is over-estimated and the test conservative."""
+    1 to float precision. The image mean is tested with t = (A - B) / sqrt(var_A + var_B),
+    var_A = the replicates' per-replicate variance x 256 / frames (variance falls at least as
+    1 / spp for randomised QMC, so var_A is over-estimated: conservative), var_B = that variance
+    / 16. Both terms are one estimated variance, s^2 on k - 1 = 15 degrees of freedom, times
+    constants, so t is Student's t on 15 degrees of freedom, not a normal deviate: at the
+    battery's per-case level the normal tail is several times too thin."""
     from vulkan_pt.renderer import PassOptions, Renderer
 
     name = case.name
@@ -195,10 +210,7 @@ def _long_accumulation(case: StressCase, work: Path, alpha: float, context: Any,
     drift = float(np.abs(long_img[env_px] - 1.0).max()) if env_px.any() else float("nan")
     a_stat = float(long_img.mean())
     per_rep = b.mean(axis=(1, 2, 3))
-    var_b = float(per_rep.var(ddof=1))
-    se = math.sqrt(var_b * short / frames + var_b / k)
-    z = (a_stat - float(per_rep.mean())) / se if se > 0 else 0.0
-    p = float(2 * norm.sf(abs(z)))
+    p = long_run_p_value(a_stat, per_rep, short, frames)
     rel = abs(a_stat - float(per_rep.mean())) / float(per_rep.mean())
     ok = p > alpha and drift <= DRIFT_TOLERANCE
     note = (f"{frames} frames at 8x8 in {stats.seconds:.1f} s ({stats.ms_per_frame:.3f} ms/frame):"
