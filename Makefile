@@ -8,7 +8,7 @@ STAMP := $(VENV)/.vpt-built
 CPP_SOURCES := $(shell find vulkan_pt/cpp -name '*.cpp' -o -name '*.h') vulkan_pt/shaders/include/host_device.h \
                CMakeLists.txt pyproject.toml
 
-.PHONY: run test setup build lint bench bench-compare clean
+.PHONY: run test setup build lint bench bench-compare clean references
 
 setup:
 	bash scripts/bootstrap.sh
@@ -31,9 +31,17 @@ run: build
 	$(VENV)/bin/vpt report --quick -o reports/out
 	@echo "make run: report at $(CURDIR)/reports/out/index.html"
 
+# The verdict tests' Mitsuba references persist across runs in the user's cache (content-addressed:
+# a hit is a render of the very request a miss would render; tests/helpers/fixtures.py says why).
+TEST_REFERENCE_CACHE ?= $(or $(VPT_TEST_REFERENCE_CACHE),$(or $(XDG_CACHE_HOME),$(HOME)/.cache)/vpt/test-references)
+
 test: build
 	$(VENV)/bin/ruff check .
-	$(PY) -m pytest -q -ra
+	VPT_TEST_REFERENCE_CACHE="$(TEST_REFERENCE_CACHE)" $(PY) -m pytest -q -ra
+
+# Every Mitsuba reference `vpt validate` needs for the corpus, rendered once into $VPT_CACHE_DIR
+references: build
+	$(VENV)/bin/vpt references --build
 
 bench: build
 	$(VENV)/bin/vpt bench --json out/bench.json

@@ -18,6 +18,7 @@ import json
 import time
 import warnings
 import zipfile
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
@@ -200,12 +201,9 @@ def reference_cache_lookup(
     return key, _load_cached(cache_dir, key, (settings.height, settings.width, 3))
 
 
-def render_replicate_range(
-    scene: Scene, settings: RenderSettings, first: int, stop: int
-) -> tuple[list[np.ndarray], list[int], list[float]]:
-    """(images, seeds, seconds) of replicates [first, stop): replicate k renders with
-    ``replicate_seed(settings.seed, k)`` whatever else is rendered, so ranges rendered anywhere
-    stack into the replicates of one request bit for bit."""
+def load_reference_scene(scene: Scene, settings: RenderSettings):
+    """The Mitsuba scene of a request (its settings fix the film, sampler and depth): what
+    render_replicate_range renders, which an engine may keep across the ranges it is given."""
     from reference.exporter import export_dict
     from reference.mitsuba_env import init_mitsuba
 
@@ -213,7 +211,25 @@ def render_replicate_range(
     init_mitsuba()
     import mitsuba as mi
 
-    mi_scene = mi.load_dict(export_dict(scene, settings))
+    return mi.load_dict(export_dict(scene, settings))
+
+
+def render_replicate_range(
+    scene: Scene, settings: RenderSettings, first: int, stop: int,
+    progress: Callable[[int], None] | None = None, mi_scene=None,
+) -> tuple[list[np.ndarray], list[int], list[float]]:
+    """(images, seeds, seconds) of replicates [first, stop): replicate k renders with
+    ``replicate_seed(settings.seed, k)`` whatever else is rendered, so ranges rendered anywhere
+    stack into the replicates of one request: the same seeds, the images equal to float32
+    rounding (Mitsuba's LLVM threads add a pixel's samples in no fixed order, so two renders
+    of one replicate, in one process too, may differ in the last bits). ``progress`` is told
+    how many of the range are done: 0 before anything loads, then after each replicate.
+    ``mi_scene``: the request's scene already loaded (load_reference_scene), which renders the
+    same images."""
+    tell = progress or (lambda _done: None)
+    tell(0)
+    if mi_scene is None:
+        mi_scene = load_reference_scene(scene, settings)
     images, walls, seeds = [], [], []
     for k in range(first, stop):
         seed = replicate_seed(settings.seed, k, "mitsuba")
@@ -221,6 +237,7 @@ def render_replicate_range(
         images.append(_render_replicate(mi_scene, settings, seed))
         walls.append(time.perf_counter() - start)
         seeds.append(seed)
+        tell(k + 1 - first)
     return images, seeds, walls
 
 
@@ -261,12 +278,14 @@ def render_reference(
     replicates: int = 4,
     cache_dir: Path | None = None,
     use_cache: bool = True,
+    progress: Callable[[int], None] | None = None,
 ) -> ReplicateResult:
-    """Render (or load from the cache) K = ``replicates`` independent Mitsuba replicates."""
+    """Render (or load from the cache) K = ``replicates`` independent Mitsuba replicates;
+    ``progress`` as render_replicate_range's, never called on a cache hit."""
     key, cached = reference_cache_lookup(scene, settings, replicates, cache_dir, use_cache)
     if cached is not None:
         return cached
-    images, seeds, walls = render_replicate_range(scene, settings, 0, replicates)
+    images, seeds, walls = render_replicate_range(scene, settings, 0, replicates, progress)
     result = reference_result(images, seeds, walls, settings, key)
     if use_cache:
         store_reference(result, cache_dir)

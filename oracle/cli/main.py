@@ -25,6 +25,7 @@ from oracle.cli import (
     levels,
     mitsuba,
     mutants,
+    references,
     render,
     report,
     stress,
@@ -43,7 +44,7 @@ from scenes.errors import InputError, SceneNotice
 from vulkan_pt.errors import DeviceError
 
 COMMANDS = (render, bench, chi2, checks, mitsuba, validate, calibrate, mutants, coverage,
-            converge, report, stress, levels, export_corpus)
+            converge, report, stress, levels, export_corpus, references)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):

@@ -31,6 +31,7 @@ from oracle.cli.common import (
 )
 from oracle.cli.output_paths import check_output_file, check_output_folder
 from oracle.shader_checks.registry import CHECKS, GROUPS, select
+from oracle.verdicts.image.jobs import Bars, write_above_bars
 from oracle.verdicts.image.validate import (
     SCENE_CAP_SECONDS,
     SUITE_ALPHA,
@@ -116,6 +117,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--maps", type=Path, metavar="DIR",
                    help="write per-pixel z and q maps and both means as EXR")
     p.add_argument("--no-cache", action="store_true", help="render Mitsuba again")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bars on stderr (they show only on a terminal anyway: "
+                        "which scene, which side, replicate i of K, time left)")
     p.add_argument("--technique", choices=("mis", "nee", "bsdf"), default="mis",
                    help="how the Vulkan pass reaches the environment: light and BRDF sampling "
                         "with MIS (default), light sampling alone, BRDF sampling alone; each "
@@ -232,11 +236,11 @@ def _run_steps(steps: list[Step], args: argparse.Namespace, alpha: float, opts: 
             while j < len(steps) and steps[j].kind == "scene":
                 j += 1
             with closing(validate_scenes([s.path for s in steps[i:j]], alpha, opts, context,
-                                         progress=lambda m: print(f"  {m}", file=sys.stderr,
-                                                                  flush=True))) as scenes:
+                                         progress=lambda m: write_above_bars(f"  {m}"))
+                         ) as scenes:
                 for k, report in enumerate(scenes):
                     reports.append(report)
-                    print(_line(report), flush=True)
+                    write_above_bars(_line(report), sys.stdout)
                     if args.maps is not None:
                         write_maps(report, args.maps)
                     if args.fail_fast and not report.passed:
@@ -266,7 +270,8 @@ def run(args: argparse.Namespace) -> int:
                            device=args.device, budget_seconds=args.budget,
                            use_cache=not args.no_cache, technique=args.technique,
                            max_bounces=args.max_bounces, sampler=args.sampler,
-                           target_mdb=args.target_mdb, engine=args.engine)
+                           target_mdb=args.target_mdb, engine=args.engine,
+                           bars=Bars(disable=True if args.no_progress else None))
     if args.compare_devices:  # the pass against itself: no Mitsuba needed
         if args.engine != DEFAULT_ENGINE:
             raise InputError(None, "--compare-devices compares the built-in pass on two "
@@ -277,6 +282,7 @@ def run(args: argparse.Namespace) -> int:
     for path, reason in skipped.items():
         print(f"SKIP {path.stem:20s} {reason}", flush=True)
     paths = [p for p in paths if p not in skipped]
+    opts.bars.scenes = len(paths)  # the bars' "[i/N]"
     # The built-in pass opens its device when it first renders; the shader battery needs it here.
     context = open_context(args.device) if args.shader_dir is not None else None
     battery = (BatteryRun(args.shader_dir, context)

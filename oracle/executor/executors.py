@@ -8,20 +8,29 @@ its job rescheduled by the scheduler; one that hangs longer than ``job_timeout``
 with the same effect; a worker whose provenance differs refuses its job, which ends the run
 with that one line. Jobs that need a GPU ask for the resource ``GPU`` (workers started with
 ``--resources GPU=1`` advertise one); the rest run anywhere.
+
+Progress: a watched executor in this process renders a job one replicate at a time and reports
+each (replicate k depends only on k, so the batch is the same bit for bit); a cluster's workers
+cannot call back, so there a job is reported when its batch arrives.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
+import numpy as np
+
+from engines.contract import sum_counters
 from oracle.executor.jobs import ReplicateBatch, ReplicateJob, run_job, seed_context
 from oracle.executor.provenance import ProvenanceMismatchError
 
 CONNECT_TIMEOUT = 10  # seconds to reach a scheduler before --cluster is refused
 POLL_SECONDS = 1.0  # how often the job timeout looks at what the workers are running
+# Told (job, replicates of it finished so far) as a job renders: 0 when it starts, then each one.
+Watcher = Callable[[ReplicateJob, int], None]
 
 
 class JobError(RuntimeError):
@@ -43,6 +52,10 @@ class Executor(Protocol):
 
     def cancel(self, jobs: Iterable[ReplicateJob]) -> None: ...
 
+    def watch(self, watcher: Watcher | None) -> None:
+        """Report each replicate as it finishes where the executor can (None: stop)."""
+        ...
+
     def close(self) -> None: ...
 
 
@@ -54,6 +67,7 @@ class LocalExecutor:
     context: Any = None  # an open Vulkan context to reuse (lavapipe, or the GPU)
     device: str = "lavapipe"
     _pending: list[ReplicateJob] = field(default_factory=list)
+    _watcher: Watcher | None = None
 
     def __post_init__(self) -> None:
         if self.context is not None:
@@ -68,14 +82,36 @@ class LocalExecutor:
 
     def results(self) -> Iterator[ReplicateBatch]:
         while self._pending:
-            yield run_job(self._pending.pop(0))
+            job = self._pending.pop(0)
+            yield run_job(job) if self._watcher is None else self._watched(job, self._watcher)
+
+    def _watched(self, job: ReplicateJob, watcher: Watcher) -> ReplicateBatch:
+        """The job one replicate at a time, each reported: one batch, as run_job's."""
+        watcher(job, 0)
+        parts = []
+        for k in range(job.first, job.stop):
+            parts.append(run_job(replace(job, first=k, stop=k + 1)))
+            watcher(job, k + 1 - job.first)
+        return merge_batches(job, parts)
 
     def cancel(self, jobs: Iterable[ReplicateJob]) -> None:
         drop = set(jobs)
         self._pending = [j for j in self._pending if j not in drop]
 
+    def watch(self, watcher: Watcher | None) -> None:
+        self._watcher = watcher
+
     def close(self) -> None:
         self._pending.clear()
+
+
+def merge_batches(job: ReplicateJob, parts: list[ReplicateBatch]) -> ReplicateBatch:
+    """Consecutive batches of one process as the one batch of ``job``, their union."""
+    return ReplicateBatch(job, [s for b in parts for s in b.seeds],
+                          np.concatenate([b.images for b in parts]),
+                          [t for b in parts for t in b.seconds],
+                          sum_counters([b.counters for b in parts]), parts[0].provenance,
+                          parts[0].worker)
 
 
 def _executing(dask_worker) -> list[str]:
@@ -205,6 +241,9 @@ class DaskExecutor:
         futures = [self._futures.pop(j) for j in jobs if j in self._futures]
         if futures:
             self.client.cancel(futures)
+
+    def watch(self, watcher: Watcher | None) -> None:
+        """Nothing to do: a worker cannot call back, results() reports whole jobs."""
 
     def close(self) -> None:
         self.client.close()

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from engines.contract import Engine, EngineConfig, invalid_samples
+from engines.contract import Engine, EngineConfig, ReplicateRange, invalid_samples, sum_counters
 from engines.registry import DEFAULT_ENGINE, make_engine
 from engines.replicates import InvalidSamples, ReplicateResult
 from oracle.executor.assemble import assemble, split
@@ -35,7 +35,7 @@ from oracle.stats.corrections import sidak
 from oracle.stats.image_test import ImageVerdict, pilot_weights
 from oracle.stats.levels import LEVELS
 from oracle.stats.sequential import SequentialTest, SequentialVerdict, look_schedule
-from oracle.verdicts.image.jobs import Reference, SceneJobs, chunk, gather, stream
+from oracle.verdicts.image.jobs import Bars, Reference, SceneJobs, chunk, gather, stream
 from scenes import CORPUS_DIR, load_scene
 from scenes.errors import InputError
 from scenes.manifest import Manifest, ValidateBudget, load_manifest
@@ -77,6 +77,9 @@ class ValidateOptions:
     executor: Executor | None = None
     # The engine under test, by registry spec ("vpt", "files:DIR", ...; engines.registry).
     engine: str = DEFAULT_ENGINE
+    # Progress bars on stderr for what renders (the pilots, the reference, the test side); None
+    # shows none (a library caller's default; the command's shows them on a terminal).
+    bars: Bars | None = None
 
     def engine_config(self) -> EngineConfig:
         """The side under test's options as a job carries them."""
@@ -147,13 +150,27 @@ def vulkan_replicates(scene: Scene, settings: RenderSettings, k: int, opts: Vali
 
 
 def engine_replicates(path: Path, settings: RenderSettings, k: int, opts: ValidateOptions,
-                      context: Any = None, first: int = 0) -> ReplicateResult:
+                      context: Any = None, first: int = 0,
+                      progress: Callable[[int], None] | None = None) -> ReplicateResult:
     """Replicates ``first`` .. ``first + k - 1`` of the scene file by the engine under test,
-    in this process."""
+    in this process. With ``progress`` (told the replicates done, 0 first) they render one at
+    a time: the same images, since replicate k depends only on k."""
     if context is not None:
         seed_context(opts.device, context)
     engine = opts.engine_under_test()
-    rendered = engine.render_range(Path(path).resolve(), settings, first, first + k)
+    scene = Path(path).resolve()
+    if progress is None:
+        rendered = engine.render_range(scene, settings, first, first + k)
+    else:
+        progress(0)
+        parts = []
+        for i in range(first, first + k):
+            parts.append(engine.render_range(scene, settings, i, i + 1))
+            progress(i + 1 - first)
+        rendered = ReplicateRange([s for r in parts for s in r.seeds],
+                                  np.concatenate([r.images for r in parts]),
+                                  [t for r in parts for t in r.seconds],
+                                  sum_counters([r.counters for r in parts]))
     return ReplicateResult.from_images(
         "vulkan", rendered.images, rendered.seeds, settings.spp, rendered.seconds,
         info=engine.info(rendered.counters), keep_images=True,
@@ -173,12 +190,12 @@ def unsupported(paths: list[Path], opts: ValidateOptions) -> dict[Path, str]:
     return out
 
 
-def mitsuba_replicates(scene: Scene, settings: RenderSettings, k: int,
-                       opts: ValidateOptions) -> ReplicateResult:
+def mitsuba_replicates(scene: Scene, settings: RenderSettings, k: int, opts: ValidateOptions,
+                       progress: Callable[[int], None] | None = None) -> ReplicateResult:
     from reference.ground_truth import render_reference
 
     return render_reference(scene, settings, k, cache_dir=opts.cache_dir,
-                            use_cache=opts.use_cache)
+                            use_cache=opts.use_cache, progress=progress)
 
 
 @dataclass
@@ -296,6 +313,7 @@ def plan_scene(path: Path, opts: ValidateOptions, context: Any,
     restricted to pixels where the engine's first hit is a surface (engine.surface_mask)."""
     start = time.perf_counter()
     scene, manifest, budget, settings = scene_budget(path, opts)
+    name = manifest.name if manifest else Path(path).stem
     seed = pilot_seed(opts)
     if context is not None:
         seed_context(opts.device, context)
@@ -308,8 +326,12 @@ def plan_scene(path: Path, opts: ValidateOptions, context: Any,
 
     k = WEIGHT_PILOT_REPLICATES
     vk_p, mi_p = pilot_settings(vk, seed), pilot_settings(mi, seed)
-    a = engine_replicates(path, vk_p, k, opts, context)
-    b = mitsuba_replicates(scene, mi_p, k, opts)
+    bars = opts.bars or Bars(disable=True)
+    label = bars.label(name)
+    with bars.counting(f"{label} pilot {opts.engine}", k) as tell:
+        a = engine_replicates(path, vk_p, k, opts, context, progress=tell)
+    with bars.counting(f"{label} pilot mitsuba", k) as tell:
+        b = mitsuba_replicates(scene, mi_p, k, opts, progress=tell)
     kv, km = budget.replicates, budget.reference_replicates
     weights = pilot_weights(b.mean, _pilot_variance(a, b, vk.spp, mi.spp, kv, km))
     weights = weights * surface[..., None]
@@ -323,7 +345,7 @@ def plan_scene(path: Path, opts: ValidateOptions, context: Any,
         weights = pilot_weights(b.mean, _pilot_variance(a, b, vk.spp, mi.spp, kv, km))
         weights = weights * surface[..., None]
     return ScenePlan(
-        name=manifest.name if manifest else Path(path).stem, path=Path(path), scene=scene,
+        name=name, path=Path(path), scene=scene,
         budget=budget, vulkan=vk, mitsuba=mi, weights=weights,
         pilot_seconds=time.perf_counter() - start, sizing=sizing,
     )
@@ -360,13 +382,15 @@ def start_scene(path: Path, alpha: float, opts: ValidateOptions, context: Any,
     say(f"{plan.name}: Mitsuba {budget.reference_replicates} x {plan.mitsuba.spp} spp, Vulkan "
         f"{budget.replicates} x {plan.vulkan.spp} spp at {plan.vulkan.width}x"
         f"{plan.vulkan.height}")
+    label = opts.bars.label(plan.name) if opts.bars else plan.name
     reference = Reference(Path(path).resolve(), plan.scene, plan.mitsuba,
                           budget.reference_replicates, provenance("mitsuba"), opts.cache_dir,
-                          opts.use_cache, label=f"{plan.name} reference")
+                          opts.use_cache, label=f"{plan.name} reference", bars=opts.bars,
+                          bar=f"{label} mitsuba reference")
     test = SequentialTest(budget.replicates, budget.reference_replicates, alpha, plan.weights)
     return SceneJobs(plan.name, Path(path).resolve(), plan.vulkan, test, reference,
                      opts.engine_config(), provenance("vulkan", opts), plan=plan, say=say,
-                     engine=opts.engine)
+                     engine=opts.engine, bars=opts.bars, bar=f"{label} {opts.engine}")
 
 
 def replicate_sets(plan: ScenePlan, side: str, masters: list[int], opts: ValidateOptions,
@@ -407,7 +431,7 @@ def validate_scenes(paths: list[Path], alpha: float, opts: ValidateOptions, cont
     executor = executor_for(opts, context)
     ahead = 1 if executor.parallelism == 1 else 2
     starts = ((lambda p=p: start_scene(p, alpha, opts, context, progress)) for p in paths)
-    for run in stream(starts, executor, ahead):
+    for run in stream(starts, executor, ahead, opts.bars):
         yield scene_report(run, alpha)
 
 
