@@ -30,6 +30,7 @@ from oracle.cli.common import (
     write_json,
 )
 from oracle.cli.output_paths import check_output_file, check_output_folder
+from oracle.executor.provenance import record
 from oracle.shader_checks.registry import CHECKS, GROUPS, select
 from oracle.verdicts.image.jobs import Bars, write_above_bars
 from oracle.verdicts.image.validate import (
@@ -105,7 +106,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "battery's stopping forms interleaved by check_order.json, then the "
                         "full battery, then the stress cases); without it everything is judged")
     p.add_argument("--alpha", type=float, default=SUITE_ALPHA,
-                   help=f"family-wise false-alarm level over all scenes (default {SUITE_ALPHA})")
+                   help=f"family-wise false-alarm level over all scenes (default {SUITE_ALPHA}; "
+                        "`vpt levels` lists every family's level and split)")
     p.add_argument("--seed", type=int, default=1,
                    help="master seed of every scene's replicates (default 1, CI's; never re-pick "
                         "it): replicate k renders with seed SEED * 7919 + k (the engine under "
@@ -346,7 +348,9 @@ def run(args: argparse.Namespace) -> int:
                                "shader_checks": [t.to_json() for t in shader],
                                "shader_checks_decisive": [t.to_json() for t in decisive],
                                "stress_alpha": STRESS_ALPHA if stress else None,
-                               "stress_cases": [o.to_json() for o in stress]})
+                               "stress_cases": [o.to_json() for o in stress],
+                               "provenance": record(
+                                   command="vpt " + " ".join(sys.argv[1:]))})
     if args.junit is not None:
         write_junit(args.junit, reports, seconds)
     return EXIT_BIAS if any_failed else 0

@@ -495,6 +495,7 @@ def scene_alpha(suite_alpha: float, n_scenes: int) -> float:
 
 def write_maps(report: SceneReport, directory: Path) -> list[Path]:
     """Per-pixel Welch t (z map) and BH q map as EXR, plus both renderers' means."""
+    from oracle.executor.provenance import exr_attributes
     from oracle.imageio import write_exr
 
     directory.mkdir(parents=True, exist_ok=True)
@@ -504,6 +505,6 @@ def write_maps(report: SceneReport, directory: Path) -> list[Path]:
                        ("mitsuba", report.mitsuba.mean)):
         path = directory / f"{report.name}_{tag}.exr"
         write_exr(path, np.asarray(image, dtype=np.float32),
-                  header={"vpt_kind": f"validate-{tag}", "vpt_scene": report.name})
+                  header=exr_attributes(kind=f"validate-{tag}", scene=report.name))
         out.append(path)
     return out

@@ -11,7 +11,8 @@ import pytest
 from oracle.cli.main import main
 from tests.helpers.executor import small_manifest
 
-TIMING = {"seconds", "ms_per_frame", "rays_per_second", "paths_per_second", "workers"}
+# provenance: when and by which command line each run was made
+TIMING = {"seconds", "ms_per_frame", "rays_per_second", "paths_per_second", "workers", "provenance"}
 
 
 def _without_timings(x):
