@@ -8,7 +8,7 @@ STAMP := $(VENV)/.vpt-built
 CPP_SOURCES := $(shell find vulkan_pt/cpp -name '*.cpp' -o -name '*.h') vulkan_pt/shaders/include/host_device.h \
                CMakeLists.txt pyproject.toml
 
-.PHONY: run test setup build lint bench bench-compare clean references
+.PHONY: run test test-fast setup build lint bench bench-compare clean references
 
 setup:
 	bash scripts/bootstrap.sh
@@ -38,6 +38,12 @@ TEST_REFERENCE_CACHE ?= $(or $(VPT_TEST_REFERENCE_CACHE),$(or $(XDG_CACHE_HOME),
 test: build
 	$(VENV)/bin/ruff check .
 	VPT_TEST_REFERENCE_CACHE="$(TEST_REFERENCE_CACHE)" $(PY) -m pytest -q -ra
+
+# The inner loop's tier: every test not marked slow (tests/conftest.py puts the verdict, catalogue
+# and stress markers there too); `make test` (CI) still runs all of them.
+test-fast: build
+	$(VENV)/bin/ruff check .
+	VPT_TEST_REFERENCE_CACHE="$(TEST_REFERENCE_CACHE)" $(PY) -m pytest -q -ra -m "not slow"
 
 # Every Mitsuba reference `vpt validate` needs for the corpus, rendered once into $VPT_CACHE_DIR
 references: build
