@@ -3,15 +3,16 @@
 
 The verdict reaches Mitsuba's replicates through the reference cache first
 (reference.ground_truth); this engine renders what the cache lacks, on whichever worker a job
-lands. It keeps the last few loaded Mitsuba scenes, so the ranges of one request (jobs, or one
-replicate at a time for a progress bar) load and compile it once.
+lands. A range that continues the one it just rendered (the same request, one replicate at a
+time for a progress bar, or the next job) renders on the Mitsuba scene already loaded, so a
+request loads and compiles once; any other range loads its scene anew, so what the exporter
+makes of it now is what renders.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,7 +25,6 @@ from scenes.model import Scene
 from scenes.settings import RenderSettings
 
 SEED_STREAM = "mitsuba"
-SCENES_KEPT = 2  # a verdict renders one or two scenes' references at a time
 
 
 def _digests(files: list[Path]) -> tuple[str, ...]:
@@ -33,9 +33,11 @@ def _digests(files: list[Path]) -> tuple[str, ...]:
 
 @dataclass
 class _Loaded:
-    """A scene file as loaded, with the digests of every file it read (scene.files): kept only
-    while they still read the same, so a rewritten file is loaded again."""
+    """The request last rendered: its key, where its range stopped, the scene with the digests
+    of every file it read (scene.files; a rewritten file is loaded again) and Mitsuba's scene."""
 
+    key: tuple[str, str]
+    stop: int
     digests: tuple[str, ...]
     scene: Scene
     mi_scene: Any
@@ -46,7 +48,7 @@ class MitsubaEngine:
     config: EngineConfig = field(default_factory=EngineConfig)
     name: str = "mitsuba"
     seed_stream: str = SEED_STREAM
-    _loaded: OrderedDict[tuple[str, str], _Loaded] = field(default_factory=OrderedDict)
+    _last: _Loaded | None = None
 
     def unsupported(self, scene_path: Path, scene: Scene) -> str | None:
         return None  # the exporter refuses what it cannot express, naming the feature
@@ -61,33 +63,31 @@ class MitsubaEngine:
 
     def render_range(self, scene_path: Path, settings: RenderSettings, first: int,
                      stop: int) -> ReplicateRange:
-        loaded = self._load(Path(scene_path), settings)
+        loaded = self._load(Path(scene_path), settings, first)
         images, seeds, seconds = render_replicate_range(loaded.scene, settings, first, stop,
                                                         mi_scene=loaded.mi_scene)
+        loaded.stop = stop
         return ReplicateRange(seeds, np.stack(images), seconds, {})
 
-    def _load(self, scene_path: Path, settings: RenderSettings) -> _Loaded:
-        """The request's Mitsuba scene, loaded again unless a kept one's files are unchanged
-        (rendering never changes a loaded scene: one range renders all its replicates on one)."""
+    def _load(self, scene_path: Path, settings: RenderSettings, first: int) -> _Loaded:
+        """The request's Mitsuba scene: the one loaded last if this range continues its range
+        and its files are unchanged (rendering never changes a loaded scene: one range renders
+        all its replicates on one), else loaded anew."""
         from scenes import load_scene
 
         key = (str(scene_path.resolve()), json.dumps(settings.to_json(), sort_keys=True))
-        kept = self._loaded.get(key)
-        if kept is not None:
+        last = self._last
+        if last is not None and last.key == key and last.stop == first:
             try:
-                fresh = _digests(kept.scene.files) == kept.digests
+                if _digests(last.scene.files) == last.digests:
+                    return last
             except OSError:
-                fresh = False
-            if fresh:
-                self._loaded.move_to_end(key)
-                return kept
+                pass  # a file gone: load_scene says what
+        self._last = None  # never render a stale scene, even if loading fails
         scene, _ = load_scene(scene_path)
-        loaded = _Loaded(_digests(scene.files), scene, load_reference_scene(scene, settings))
-        self._loaded[key] = loaded
-        self._loaded.move_to_end(key)
-        while len(self._loaded) > SCENES_KEPT:
-            self._loaded.popitem(last=False)
-        return loaded
+        self._last = _Loaded(key, first, _digests(scene.files), scene,
+                             load_reference_scene(scene, settings))
+        return self._last
 
     def surface_mask(self, scene_path: Path, scene: Scene,
                      settings: RenderSettings) -> np.ndarray | None:
